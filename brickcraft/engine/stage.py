@@ -1,0 +1,92 @@
+"""The stage contract: typed ports, a version, a config dataclass, and ``run``.
+
+A stage is a class::
+
+    @register("reasoning.dfs")
+    class PlanStage(Stage):
+        version = "1"
+        inputs = {"structure": Structure}
+        outputs = {"plan": AssemblyPlan}
+
+        @dataclass
+        class Config:
+            skills: str = "paper"
+
+        def run(self, ctx, structure):
+            return {"plan": plan_assembly(structure, self.config.skills)}
+
+``run`` receives one keyword per input port and returns a dict with one entry per output port.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+
+@dataclass
+class NoConfig:
+    """Config of a stage that takes none."""
+
+
+class Stage:
+    """Base class of every stage.
+
+    Class attributes:
+        name: registry name (set by :func:`register`).
+        version: bump when outputs change for the same inputs and config (part of the cache key).
+        inputs: port name -> Python type. ``typing.Any`` accepts anything.
+        outputs: port name -> Python type.
+        optional_inputs: input ports that may stay unbound (``run`` then gets None).
+        Config: a dataclass of config fields; recipe keys are checked against it.
+        cacheable: False for stages whose outputs are live handles (a simulator) or side effects.
+    """
+
+    name: ClassVar[str] = ""
+    version: ClassVar[str] = "1"
+    inputs: ClassVar[dict[str, Any]] = {}
+    outputs: ClassVar[dict[str, Any]] = {}
+    optional_inputs: ClassVar[frozenset[str]] = frozenset()
+    Config: ClassVar[type] = NoConfig
+    cacheable: ClassVar[bool] = True
+
+    def __init__(self, config: Any = None) -> None:
+        self.config = config if config is not None else self.Config()
+
+    def run(self, ctx: Any, **inputs: Any) -> dict[str, Any]:  # pragma: no cover - abstract
+        raise NotImplementedError(f"stage {self.name!r} does not implement run()")
+
+    @classmethod
+    def config_fields(cls) -> dict[str, dataclasses.Field]:
+        return {f.name: f for f in dataclasses.fields(cls.Config)}
+
+
+_REGISTRY: dict[str, type[Stage]] = {}
+
+
+def register(name: str):
+    """Class decorator: register a Stage subclass under ``name`` (e.g. ``segmentation.color``)."""
+
+    def deco(cls: type[Stage]) -> type[Stage]:
+        if not (isinstance(cls, type) and issubclass(cls, Stage)):
+            raise TypeError(f"@register({name!r}) must decorate a Stage subclass, got {cls!r}")
+        if not dataclasses.is_dataclass(cls.Config):
+            raise TypeError(f"stage {name!r}: Config must be a dataclass")
+        prev = _REGISTRY.get(name)
+        if prev is not None and prev is not cls and (prev.__module__, prev.__qualname__) != (cls.__module__, cls.__qualname__):
+            raise ValueError(f"stage name {name!r} registered twice: {prev.__module__}.{prev.__qualname__} "
+                             f"and {cls.__module__}.{cls.__qualname__}")
+        cls.name = name
+        _REGISTRY[name] = cls
+        return cls
+
+    return deco
+
+
+def registry() -> dict[str, type[Stage]]:
+    """Every registered stage (built-ins and entry points loaded)."""
+    from brickcraft.engine.plugins import load_plugins
+
+    load_plugins()
+    return dict(_REGISTRY)
