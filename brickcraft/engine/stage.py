@@ -41,6 +41,8 @@ class Stage:
         optional_inputs: input ports that may stay unbound (``run`` then gets None).
         Config: a dataclass of config fields; recipe keys are checked against it.
         cacheable: False for stages whose outputs are live handles (a simulator) or side effects.
+        seeded: False when outputs do not depend on ``ctx.seed``; the seed then stays out of the cache key, so
+            a re-run with another seed still reuses the result (default True: the seed is part of the key).
     """
 
     name: ClassVar[str] = ""
@@ -50,12 +52,21 @@ class Stage:
     optional_inputs: ClassVar[frozenset[str]] = frozenset()
     Config: ClassVar[type] = NoConfig
     cacheable: ClassVar[bool] = True
+    seeded: ClassVar[bool] = True
 
     def __init__(self, config: Any = None) -> None:
         self.config = config if config is not None else self.Config()
 
     def run(self, ctx: Any, **inputs: Any) -> dict[str, Any]:  # pragma: no cover - abstract
         raise NotImplementedError(f"stage {self.name!r} does not implement run()")
+
+    def cache_salt(self) -> Any:
+        """Extra content for the cache key beyond config and inputs (default None).
+
+        A stage that reads a file named in its config should return the file's bytes or digest here, so an
+        edited file is not served from the cache.
+        """
+        return None
 
     @classmethod
     def config_fields(cls) -> dict[str, dataclasses.Field]:
