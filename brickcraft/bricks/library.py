@@ -54,10 +54,15 @@ class BrickType:
         return (self.length * self.pitch_m, self.width * self.pitch_m, self.height_m)
 
 
+# Measured system-brick masses in kg (the StableLego brick library's values where it has the shape; the
+# others interpolated by stud count at about 0.29 g per stud).
+_SYSTEM_MASS_KG = {(1, 1): 0.00043, (1, 2): 0.00081, (1, 3): 0.00117, (1, 4): 0.00157, (1, 6): 0.00228,
+                   (1, 8): 0.00303, (2, 2): 0.00115, (2, 3): 0.00170, (2, 4): 0.00216, (2, 6): 0.00323}
+
+
 def _system(w: int, l: int, part: str) -> BrickType:
-    # System brick mass grows roughly with stud count: a 2x4 (3001) weighs about 2.3 g.
-    return BrickType(f"system_{w}x{l}", l, w, SYSTEM_PITCH_M, SYSTEM_HEIGHT_M,
-                     round(0.29e-3 * w * l, 6), part, "red", "system")
+    return BrickType(f"system_{w}x{l}", l, w, SYSTEM_PITCH_M, SYSTEM_HEIGHT_M, _SYSTEM_MASS_KG[(w, l)], part,
+                     "red", "system")
 
 
 BRICK_TYPES: dict[str, BrickType] = {
@@ -70,6 +75,9 @@ BRICK_TYPES: dict[str, BrickType] = {
         _system(2, 2, "3003.dat"), _system(2, 3, "3002.dat"), _system(2, 4, "3001.dat"),
         _system(2, 6, "2456.dat"),
     ]},
+    # StableLego's external weight: a 2x2 system brick of 0.2 kg (its library id 1).
+    "system_2x2_weight": BrickType("system_2x2_weight", 2, 2, SYSTEM_PITCH_M, SYSTEM_HEIGHT_M, 0.2, "3003.dat",
+                                   "black", "system"),
 }
 
 

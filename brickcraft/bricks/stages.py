@@ -1,0 +1,43 @@
+"""Stage adapters of the bricks package: ``design.load``."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from brickcraft.bricks.io import load_design
+from brickcraft.bricks.model import Structure
+from brickcraft.engine.stage import Stage, register
+
+_REPO_ROOT = Path(__file__).resolve().parents[2]
+
+
+def resolve_design_path(path: str | Path) -> Path:
+    """``path`` as given when it exists, else relative to the repository root (for ``designs/...``)."""
+    p = Path(path)
+    if p.exists() or p.is_absolute():
+        return p
+    alt = _REPO_ROOT / p
+    return alt if alt.exists() else p
+
+
+@register("design.load")
+class DesignLoad(Stage):
+    """Load and validate a design file (.yaml/.yml, .ldr/.mpd, .txt BrickGPT, .json StableLego)."""
+
+    version = "1"
+    seeded = False
+    cacheable = False  # reads a file: always re-read so edits are seen; downstream caches key on its value
+    outputs = {"structure": Structure}
+
+    @dataclass
+    class Config:
+        path: str = "designs/castle.yaml"
+
+    def run(self, ctx: Any) -> dict[str, Any]:
+        s = load_design(resolve_design_path(self.config.path))
+        log = getattr(ctx, "log", None)
+        if log is not None:
+            log.info("loaded %s: %d bricks", s.name, len(s))
+        return {"structure": s}

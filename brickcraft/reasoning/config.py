@@ -1,0 +1,128 @@
+"""PlannerConfig: skill set, criteria toggles, thresholds, camera and gripper models.
+
+World frame (shared with the simulator): +z up, metres; grid cell (x, y, z) has its min corner at
+(x * pitch, y * pitch, z * height) from the baseplate's min corner. The camera eye / target are given
+relative to the structure's base centre (the centre of its footprint bounding box, at baseplate height).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from brickcraft.bricks.model import Structure
+from brickcraft.bricks.tau import SkillSet, get_skill_set
+from brickcraft.reasoning.stability import G, ContactModel
+
+CRITERIA = ("connectivity", "operability", "observability", "stability")
+
+
+@dataclass(frozen=True)
+class PlannerConfig:
+    """Everything the assembly planner needs besides the structure.
+
+    Attributes:
+        skills: skill set name (``paper``, ``general``) or a custom name used with ``taus``.
+        taus: custom skill set rows ``[dx, dy, dz, dtheta, ref_is_2x4, tgt_is_2x4]`` (None: by name).
+        connectivity, observability, operability, stability: criteria toggles.
+        visible_fraction: least visible fraction of a brick's camera-facing surface (0..1).
+        ray_grid: sample points per face edge for the ray casts (grid ray_grid x ray_grid per face).
+        camera_eye_m: camera position relative to the structure's base centre, m (default: from -y,
+            0.45 m away, 0.25 m up).
+        camera_target_m: point the camera looks at, relative to the base centre, m.
+        camera_anchor: ``structure`` (eye / target relative to the structure's base centre) or ``baseplate``
+            (relative to the baseplate's centre, so the camera does not depend on the bricks).
+        grasp_axis: ``y`` (fingers close along y) or ``x``.
+        finger_thickness_m: finger size along the grasp axis, m.
+        finger_width_m: finger size across the grasp axis (horizontal), m.
+        finger_depth_m: how far below the brick's top the fingertips reach, m.
+        clearance_m: height above the brick's top the swept volume extends to, m.
+        duplo_clutch_n, system_clutch_n: clutch capacity per stud, N.
+        bend_k: per-joint bending allowance in clutch * pitch units.
+        max_states: search budget (sub-states expanded) before giving up.
+        max_seconds: wall-clock search budget, s.
+    """
+
+    skills: str = "paper"
+    taus: Sequence[Sequence[int]] | None = None
+    connectivity: bool = True
+    observability: bool = True
+    operability: bool = True
+    stability: bool = True
+    visible_fraction: float = 0.25
+    ray_grid: int = 3
+    camera_eye_m: tuple[float, float, float] = (0.0, -0.45, 0.25)
+    camera_target_m: tuple[float, float, float] = (0.0, 0.0, 0.03)
+    camera_anchor: str = "structure"
+    grasp_axis: str = "y"
+    finger_thickness_m: float = 0.008
+    finger_width_m: float = 0.016
+    finger_depth_m: float = 0.012
+    clearance_m: float = 0.08
+    duplo_clutch_n: float = 1.0
+    system_clutch_n: float = 100e-3 * G
+    bend_k: float = 5.0
+    max_states: int = 50_000
+    max_seconds: float = 60.0
+
+    def __post_init__(self) -> None:
+        if self.grasp_axis not in ("x", "y"):
+            raise ValueError(f"grasp_axis must be 'x' or 'y', got {self.grasp_axis!r}")
+        if self.camera_anchor not in ("structure", "baseplate"):
+            raise ValueError(f"camera_anchor must be 'structure' or 'baseplate', got {self.camera_anchor!r}")
+        if not 0.0 <= self.visible_fraction <= 1.0:
+            raise ValueError(f"visible_fraction must be in 0..1, got {self.visible_fraction}")
+        if self.ray_grid < 1:
+            raise ValueError(f"ray_grid must be >= 1, got {self.ray_grid}")
+        object.__setattr__(self, "camera_eye_m", tuple(float(v) for v in self.camera_eye_m))
+        object.__setattr__(self, "camera_target_m", tuple(float(v) for v in self.camera_target_m))
+        if self.taus is not None:
+            object.__setattr__(self, "taus", tuple(tuple(int(v) for v in r) for r in self.taus))
+
+    @staticmethod
+    def from_mapping(m: Mapping[str, Any]) -> "PlannerConfig":
+        """Build from a plain mapping (recipe config), rejecting unknown keys with the known ones named."""
+        known = set(PlannerConfig.__dataclass_fields__)
+        bad = set(m) - known
+        if bad:
+            raise ValueError(f"unknown planner config keys {sorted(bad)}; known: {sorted(known)}")
+        return PlannerConfig(**dict(m))
+
+    def skill_set(self) -> SkillSet:
+        """The skill set T."""
+        return get_skill_set(self.skills, self.taus)
+
+    def contact_models(self) -> dict[str, ContactModel]:
+        return {"duplo": ContactModel(self.duplo_clutch_n, self.bend_k),
+                "system": ContactModel(self.system_clutch_n, self.bend_k)}
+
+    def enabled(self) -> tuple[str, ...]:
+        """Names of the enabled criteria, in evaluation order (cheap first)."""
+        return tuple(c for c in CRITERIA if getattr(self, c))
+
+
+def brick_boxes_m(structure: Structure) -> np.ndarray:
+    """Axis-aligned body boxes of every brick, float[N, 2, 3] (min, max) in metres (world frame)."""
+    out = np.zeros((len(structure), 2, 3))
+    for i, b in enumerate(structure.bricks):
+        (x0, y0, z0), (x1, y1, z1) = b.box
+        p, h = b.type.pitch_m, b.type.height_m
+        out[i, 0] = (x0 * p, y0 * p, z0 * h)
+        out[i, 1] = (x1 * p, y1 * p, z1 * h)
+    return out
+
+
+def camera_world(structure: Structure, config: PlannerConfig) -> tuple[np.ndarray, np.ndarray]:
+    """(eye, target) of the workspace camera in world metres for ``structure``."""
+    boxes = brick_boxes_m(structure)
+    if config.camera_anchor == "baseplate":
+        p = structure.bricks[0].type.pitch_m if len(structure) else 0.016
+        base = np.array([structure.baseplate[0] * p / 2, structure.baseplate[1] * p / 2, 0.0])
+    elif len(boxes) == 0:
+        base = np.zeros(3)
+    else:
+        lo, hi = boxes[:, 0].min(axis=0), boxes[:, 1].max(axis=0)
+        base = np.array([(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, 0.0])
+    return base + np.array(config.camera_eye_m), base + np.array(config.camera_target_m)

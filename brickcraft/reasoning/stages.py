@@ -1,0 +1,118 @@
+"""Stage adapters of the reasoning package: ``reasoning.dfs`` and ``bench.planner``."""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from dataclasses import dataclass, field
+from typing import Any, Optional
+
+from brickcraft.bricks.io import atomic_write_text, export_ldraw
+from brickcraft.bricks.model import Structure
+from brickcraft.engine.stage import Stage, register
+from brickcraft.reasoning.config import PlannerConfig
+from brickcraft.reasoning.plan import AssemblyPlan
+from brickcraft.reasoning.planner import plan_assembly
+
+_PLANNER_FIELDS = {f.name for f in dataclasses.fields(PlannerConfig)}
+
+
+@dataclass
+class DfsConfig:
+    """reasoning.dfs config: the PlannerConfig fields (see brickcraft/reasoning/config.py) plus outputs."""
+
+    skills: str = "paper"
+    taus: Optional[list] = None
+    connectivity: bool = True
+    observability: bool = True
+    operability: bool = True
+    stability: bool = True
+    visible_fraction: float = 0.25
+    ray_grid: int = 3
+    camera_eye_m: list = field(default_factory=lambda: [0.0, -0.45, 0.25])
+    camera_target_m: list = field(default_factory=lambda: [0.0, 0.0, 0.03])
+    camera_anchor: str = "structure"
+    grasp_axis: str = "y"
+    finger_thickness_m: float = 0.008
+    finger_width_m: float = 0.016
+    finger_depth_m: float = 0.012
+    clearance_m: float = 0.08
+    duplo_clutch_n: float = 1.0
+    system_clutch_n: float = 0.98
+    bend_k: float = 5.0
+    max_states: int = 50_000
+    max_seconds: float = 60.0
+    write_files: bool = True
+    pictures: bool = False
+
+    def __post_init__(self) -> None:
+        self.planner()  # validate early (bad grasp axis, fractions, skill set names)
+
+    def planner(self) -> PlannerConfig:
+        """The PlannerConfig these values describe."""
+        vals = {k: v for k, v in dataclasses.asdict(self).items() if k in _PLANNER_FIELDS}
+        cfg = PlannerConfig(**vals)
+        cfg.skill_set()
+        return cfg
+
+
+@register("reasoning.dfs")
+class DfsPlanner(Stage):
+    """Assembly by disassembly with the four criteria; writes plan.json and manual.ldr (and pictures)."""
+
+    version = "1"
+    seeded = False
+    inputs = {"structure": Structure}
+    outputs = {"plan": AssemblyPlan}
+    Config = DfsConfig
+
+    def run(self, ctx: Any, structure: Structure) -> dict[str, Any]:
+        cfg = self.config.planner()
+        t0 = time.perf_counter()
+        plan = plan_assembly(structure, cfg)
+        dt = time.perf_counter() - t0
+        run_dir = getattr(ctx, "run_dir", None)
+        if self.config.write_files and run_dir is not None:
+            atomic_write_text(run_dir / "plan.json", plan.dumps() + "\n")
+            export_ldraw(plan, run_dir / "manual.ldr")
+            if self.config.pictures:
+                from brickcraft.reasoning.plan_cli import write_outputs
+
+                write_outputs(plan, run_dir, cfg, pictures=True)
+        if hasattr(ctx, "add_metrics"):
+            ctx.add_metrics({"plan_steps": len(plan), "plan_time_s": round(dt, 4)})
+        if getattr(ctx, "log", None) is not None:
+            ctx.log.info("planned %s: %d steps in %.3f s (skill set %s)", structure.name, len(plan), dt, cfg.skills)
+        return {"plan": plan}
+
+
+@register("bench.planner")
+class PlannerBench(Stage):
+    """Planner / stability benchmark; writes bench_planner.md and reports the medians as metrics."""
+
+    version = "1"
+    seeded = False
+    cacheable = False  # a timing measurement
+    outputs = {"report": str}
+
+    @dataclass
+    class Config:
+        sizes: list = field(default_factory=lambda: [25, 50, 100, 200])
+        stability_sizes: list = field(default_factory=lambda: [10, 20, 50, 100, 200])
+        repeats: int = 3
+        seed: int = 0
+
+    def run(self, ctx: Any) -> dict[str, Any]:
+        from brickcraft.reasoning.bench import run_benchmark
+
+        c = self.config
+        prog = getattr(ctx, "progress", None)
+        md, metrics = run_benchmark([int(v) for v in c.sizes], [int(v) for v in c.stability_sizes],
+                                    int(c.repeats), int(c.seed),
+                                    progress=(lambda it, desc="": prog(it, desc=desc)) if prog else None)
+        run_dir = getattr(ctx, "run_dir", None)
+        if run_dir is not None:
+            atomic_write_text(run_dir / "bench_planner.md", md)
+        if hasattr(ctx, "add_metrics"):
+            ctx.add_metrics({k: round(v, 5) for k, v in metrics.items()})
+        return {"report": md}

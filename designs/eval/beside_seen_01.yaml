@@ -1,0 +1,17 @@
+name: beside_seen_01
+baseplate: [24, 24]
+bricks:
+  - {id: b1, type: duplo_2x4, pos: [2, 0, 0], rot: 0, color: red}
+  - {id: b2, type: duplo_2x2, pos: [2, 0, 1], rot: 0, color: yellow}
+meta:
+  skill: beside
+  split: seen
+  tau: [4, 0, 0, 0, 1, 0]
+  next:
+    reference: b1
+    target:
+      id: b3
+      type: duplo_2x2
+      pos: [6, 0, 0]
+      rot: 0
+      color: blue

@@ -1,0 +1,13 @@
+name: stairs
+baseplate: [24, 24]
+bricks:
+  - {id: b1, type: duplo_2x2, pos: [0, 0, 0], rot: 0, color: blue}
+  - {id: b2, type: duplo_2x2, pos: [2, 0, 0], rot: 0, color: blue}
+  - {id: b3, type: duplo_2x2, pos: [4, 0, 0], rot: 0, color: blue}
+  - {id: b4, type: duplo_2x2, pos: [6, 0, 0], rot: 0, color: blue}
+  - {id: b5, type: duplo_2x2, pos: [0, 0, 1], rot: 0, color: green}
+  - {id: b6, type: duplo_2x2, pos: [2, 0, 1], rot: 0, color: green}
+  - {id: b7, type: duplo_2x2, pos: [4, 0, 1], rot: 0, color: green}
+  - {id: b8, type: duplo_2x2, pos: [0, 0, 2], rot: 0, color: yellow}
+  - {id: b9, type: duplo_2x2, pos: [2, 0, 2], rot: 0, color: yellow}
+  - {id: b10, type: duplo_2x2, pos: [0, 0, 3], rot: 0, color: red}
