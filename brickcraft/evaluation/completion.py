@@ -1,0 +1,44 @@
+"""Aggregate metrics of long-horizon episodes and single-step skill trials."""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from typing import Iterable, Sequence
+
+import numpy as np
+
+from brickcraft.evaluation.failures import FAILURE_CLASSES
+
+
+def episode_metrics(episodes: Sequence) -> dict[str, float]:
+    """Flat metrics over EpisodeResults: mean completion, bricks, retries, failures by class."""
+    if not episodes:
+        return {"completion_rate": 0.0, "episodes": 0}
+    out: dict[str, float] = {
+        "completion_rate": float(np.mean([e.completion_rate for e in episodes])),
+        "completion_rate_min": float(np.min([e.completion_rate for e in episodes])),
+        "bricks_placed": float(np.mean([e.bricks_placed for e in episodes])),
+        "bricks_total": float(np.mean([e.bricks_total for e in episodes])),
+        "retries": int(sum(e.retries for e in episodes)),
+        "episodes": len(episodes),
+    }
+    for k in FAILURE_CLASSES:
+        out[f"failures/{k}"] = int(sum(e.failures.get(k, 0) for e in episodes))
+    return out
+
+
+def skill_trial_metrics(trials: Iterable) -> dict[str, float]:
+    """``success_rate``, ``success_rate/<skill>/<split>``, ``success_rate/<skill>``, ``trials``, failures."""
+    trials = list(trials)
+    groups: dict[str, list[bool]] = defaultdict(list)
+    fails: dict[str, int] = {k: 0 for k in FAILURE_CLASSES}
+    for t in trials:
+        groups[f"success_rate/{t.skill}/{t.split}"].append(t.success)
+        groups[f"success_rate/{t.skill}"].append(t.success)
+        if t.failure:
+            fails[t.failure] += 1
+    out: dict[str, float] = {"success_rate": float(np.mean([t.success for t in trials])) if trials else 0.0,
+                             "trials": len(trials)}
+    out.update({k: float(np.mean(v)) for k, v in sorted(groups.items())})
+    out.update({f"failures/{k}": v for k, v in fails.items()})
+    return out

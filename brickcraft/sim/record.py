@@ -1,0 +1,74 @@
+"""Episode recording hooks: rerun (via brickcraft.viz.recording.Recorder) and a picture per step (OpenCV)."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+
+class EpisodeRecorder:
+    """``on_cycle`` / ``on_step`` callbacks for :func:`brickcraft.sim.execute.execute_plan`.
+
+    Args:
+        recorder: a ``brickcraft.viz.recording.Recorder`` (or None).
+        image_every: render and log both cameras every N control cycles (0: never; rendering costs time).
+        steps_dir: folder for one workspace picture per step (None: none).
+    """
+
+    def __init__(self, recorder=None, image_every: int = 5, steps_dir: str | Path | None = None) -> None:
+        self.rec = recorder
+        self.every = image_every
+        self.steps_dir = Path(steps_dir) if steps_dir is not None else None
+        self.cycle = 0
+        if self.steps_dir is not None:
+            self.steps_dir.mkdir(parents=True, exist_ok=True)
+
+    def on_cycle(self, world, step, obs, action) -> None:
+        self.cycle += 1
+        rec = self.rec
+        if rec is None or not rec.enabled:
+            return
+        rec.set_frame(self.cycle, world.t * world.cfg.time_step_s)
+        pr = obs.proprio
+        rec.scalars("action", {"x": action.pos_m[0], "y": action.pos_m[1], "z": action.pos_m[2],
+                               "yaw": action.yaw_rad, "gripper": action.gripper})
+        rec.scalars("wrist_force", {"x": pr.wrist_force_n[0], "y": pr.wrist_force_n[1], "z": pr.wrist_force_n[2]})
+        if self.every and self.cycle % self.every == 0:
+            for name in ("workspace", "wrist"):
+                frame = obs.frames.get(name) or world.render(name)
+                rec.image(f"camera/{name}", frame.rgb)
+            self._log_bricks(world)
+
+    def _log_bricks(self, world) -> None:
+        centres, halves, quats, labels, colors = [], [], [], [], []
+        for bid, body in world.bodies.items():
+            pos, q = world.brick_pose(bid)
+            bt = world.brick_of[body].type
+            centres.append(pos.tolist())
+            halves.append([s / 2 for s in bt.size_m])
+            quats.append(q.tolist())
+            labels.append(bid)
+            from brickcraft.sim.world import color_rgba
+
+            colors.append([int(255 * c) for c in color_rgba(world.brick_of[body].color)[:3]])
+        if centres:
+            self.rec.bricks("world/bricks", centres, halves, quats, colors, labels)
+
+    def on_step(self, world, step, result) -> None:
+        if self.rec is not None and self.rec.enabled:
+            tau = step.tau.paper() if step.tau is not None else None
+            self.rec.text("plan/step", f"step {step.step_id}: {step.tgt.id} ref "
+                                       f"{step.ref.id if step.ref else None} tau {tau} -> "
+                                       f"{'ok' if result.success else result.failure}")
+            self._log_bricks(world)
+        if self.steps_dir is not None:
+            import cv2
+
+            rgb = world.render("workspace").rgb
+            big = cv2.resize(rgb, (rgb.shape[1] * 3, rgb.shape[0] * 3), interpolation=cv2.INTER_NEAREST)
+            path = self.steps_dir / f"step_{step.step_id:02d}.png"
+            tmp = path.with_name(path.stem + f".tmp{os.getpid()}.png")
+            cv2.imwrite(str(tmp), np.ascontiguousarray(big[:, :, ::-1]))
+            os.replace(tmp, path)

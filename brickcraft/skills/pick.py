@@ -1,0 +1,157 @@
+"""Pick skill: pose-based top grasp of the next brick from the feeder (or wherever it lies).
+
+The brick's pose comes from the simulator plus configurable Gaussian noise — the documented stand-in for a
+6D pose estimator. Motion: Cartesian min-jerk approach above the brick, descend, close, lift.
+Pre-condition: the brick is visible from the workspace camera (ray casts to its top) and reachable.
+Post-condition: a stable grasp — the brick is held, moved up with the gripper, and the finger opening
+matches its width.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from brickcraft.sim.geometry import quat_yaw_rad
+from brickcraft.sim.trajectory import Waypoint, run_waypoints
+
+
+@dataclass
+class PickConfig:
+    """Pick parameters (metres, m/s, degrees)."""
+
+    pose_noise_xy_mm: float = 0.5
+    pose_noise_yaw_deg: float = 1.0
+    approach_height_m: float = 0.07
+    lift_height_m: float = 0.14
+    grasp_z_offset_m: float = 0.004
+    speed_mps: float = 0.3
+    descend_speed_mps: float = 0.1
+    close_cycles: int = 6
+    width_tol_m: float = 0.004
+    min_lift_m: float = 0.03
+    reach_min_m: float = 0.25
+    reach_max_m: float = 0.80
+
+
+@dataclass
+class Condition:
+    """A checked pre-/post-condition."""
+
+    ok: bool
+    reason: str = ""
+
+
+@dataclass
+class PickResult:
+    """Outcome of one pick."""
+
+    ok: bool
+    reason: str
+    cycles: int
+    opening_m: float
+
+
+def estimate_pose(world, brick_id: str, rng: np.random.Generator, cfg: PickConfig) -> tuple[np.ndarray, float]:
+    """Noisy brick pose (centre float[3], yaw rad): simulator truth plus Gaussian noise (6D-estimation stand-in)."""
+    pos, quat = world.brick_pose(brick_id)
+    noisy = pos + np.r_[rng.normal(0.0, cfg.pose_noise_xy_mm / 1000.0, 2), 0.0]
+    return noisy, quat_yaw_rad(quat) + math.radians(rng.normal(0.0, cfg.pose_noise_yaw_deg))
+
+
+def grasp_yaw(brick_yaw: float, length: int, width: int) -> float:
+    """Tool yaw that closes the fingers across the brick's width (its y side), nearest to 0."""
+    # fingers close along tool y; the brick's width is along its own y axis
+    period = math.pi / 2 if length == width else math.pi
+    return (brick_yaw + period / 2) % period - period / 2
+
+
+def visible(world, brick_id: str) -> bool:
+    """True when a ray from the workspace camera reaches the brick's top (centre or a corner) first.
+
+    The robot's own links do not count as occluders (they move out of the way; the pose estimate is taken
+    from an unoccluded view in a real system).
+    """
+    p = world.p
+    body = world.bodies[brick_id]
+    pos, quat = world.brick_pose(brick_id)
+    bt = world.brick_of[body].type
+    rot = np.asarray(p.getMatrixFromQuaternion(quat)).reshape(3, 3)
+    sx, sy, sz = bt.size_m
+    pts = [pos + rot @ np.array([ax * sx * 0.4, ay * sy * 0.4, sz / 2 - 0.002])
+           for ax, ay in ((0, 0), (1, 1), (-1, 1), (1, -1), (-1, -1))]
+    eye = np.asarray(world.camera.eye_m)
+    uv = world.camera.project(np.asarray(pts))
+    inside = (uv[:, 0] >= 0) & (uv[:, 0] < world.camera.width) & (uv[:, 1] >= 0) & (uv[:, 1] < world.camera.height)
+    if not inside.any():
+        return False
+    from brickcraft.sim.robot import SCENE_RAY_MASK
+
+    hits = p.rayTestBatch([eye.tolist()] * len(pts), [list(x) for x in pts], collisionFilterMask=SCENE_RAY_MASK,
+                          physicsClientId=world.cid)
+    return any(h[0] == body for h, ok in zip(hits, inside) if ok)
+    return False
+
+
+def pick_precondition(world, brick_id: str, cfg: PickConfig) -> Condition:
+    """Brick visible from the workspace camera and within the arm's reach."""
+    if brick_id not in world.bodies:
+        return Condition(False, f"brick {brick_id!r} is not in the world")
+    pos, _ = world.brick_pose(brick_id)
+    r = float(np.hypot(pos[0], pos[1]))
+    if not cfg.reach_min_m <= r <= cfg.reach_max_m or pos[2] < -0.01:
+        return Condition(False, f"brick {brick_id!r} out of reach (radius {r:.3f} m)")
+    if not visible(world, brick_id):
+        return Condition(False, f"brick {brick_id!r} not visible from the workspace camera")
+    return Condition(True)
+
+
+def grasp_postcondition(world, brick_id: str, cfg: PickConfig, rest_z_m: float | None = None) -> Condition:
+    """Stable grasp: held, lifted with the gripper, and the finger opening matches the brick's width."""
+    body = world.bodies.get(brick_id)
+    if body is None or world.held != body:
+        return Condition(False, "brick not held (dropped or never grasped)")
+    bt = world.brick_of[body].type
+    opening = world.robot.opening_m()
+    if abs(opening - bt.width * bt.pitch_m) > cfg.width_tol_m:
+        return Condition(False, f"finger opening {opening * 1000:.1f} mm does not match width "
+                                f"{bt.width * bt.pitch_m * 1000:.1f} mm")
+    pos, _ = world.brick_pose(brick_id)
+    ee, _ = world.robot.ee_pose()
+    if np.linalg.norm(pos - ee) > 0.03:
+        return Condition(False, "brick is not between the fingers")
+    if rest_z_m is not None and pos[2] - rest_z_m < cfg.min_lift_m:
+        return Condition(False, f"brick did not lift with the gripper ({(pos[2] - rest_z_m) * 1000:.0f} mm)")
+    return Condition(True)
+
+
+def pick(world, brick_id: str, cfg: PickConfig | None = None, rng: np.random.Generator | None = None,
+         check_visible: bool = True) -> PickResult:
+    """Pick a brick: approach, descend, close, lift; then check the post-condition."""
+    cfg = cfg or PickConfig()
+    rng = rng or np.random.default_rng(0)
+    pre = pick_precondition(world, brick_id, cfg) if check_visible else Condition(True)
+    if not pre.ok:
+        return PickResult(False, pre.reason, 0, world.robot.opening_m())
+    if world.held is not None:
+        world.release_grasp()
+    bt = world.brick_of[world.bodies[brick_id]].type
+    pos, yaw = estimate_pose(world, brick_id, rng, cfg)
+    rest_z = float(world.brick_pose(brick_id)[0][2])
+    gy = grasp_yaw(yaw, bt.length, bt.width)
+    ee_now, _ = world.robot.ee_pose()
+    safe_z = max(float(ee_now[2]), pos[2] + cfg.approach_height_m)
+    grasp_p = pos + np.array([0.0, 0.0, cfg.grasp_z_offset_m])
+    wps = [
+        Waypoint(np.array([ee_now[0], ee_now[1], safe_z]), world._last_target[1] if world._last_target else gy,
+                 0.0, cfg.speed_mps, name="up"),
+        Waypoint(np.array([pos[0], pos[1], safe_z]), gy, 0.0, cfg.speed_mps, name="above"),
+        Waypoint(grasp_p, gy, 0.0, cfg.descend_speed_mps, hold=1, name="descend"),
+        Waypoint(grasp_p, gy, 1.0, cfg.descend_speed_mps, hold=cfg.close_cycles, name="close"),
+        Waypoint(np.array([pos[0], pos[1], pos[2] + cfg.lift_height_m]), gy, 1.0, cfg.speed_mps, name="lift"),
+    ]
+    cycles = run_waypoints(world, wps)
+    post = grasp_postcondition(world, brick_id, cfg, rest_z)
+    return PickResult(post.ok, post.reason, cycles, world.robot.opening_m())

@@ -1,0 +1,166 @@
+"""Scripted assembly expert: sparse waypoints from simulator state, joined by a min-jerk path at 10 Hz.
+
+The paper's demonstrations are teleoperated waypoints replayed smoothly; this expert computes them from
+the simulator: the target grid pose (reference brick's engaged pose + tau), the held brick's actual offset in
+the hand, and the structure's height. Waypoints: ``lift`` (clear of the structure) -> ``above`` the target ->
+``aligned`` just above the studs (then slowly to ``touch_height_m`` above them) -> ``press`` (slow, towards slightly below the seated height, held; force-guarded:
+once the wrist force reaches ``press_force_n`` it goes no lower) -> ``release``
+-> ``retreat``. Waypoint noise (``noise_*``) varies demonstrations; ``align_noise_mm`` perturbs the aligned
+and press waypoints themselves (keep it below the capture tolerance for successful demonstrations).
+
+Interface as a policy: ``reset(step, world)``, then ``act(obs) -> Action`` once per control cycle until
+``done``. ``views`` lists the camera views it needs (none).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from brickcraft.bricks.model import Brick
+from brickcraft.sim.geometry import STUD_HEIGHT_M, brick_pose_m, quat_yaw_rad
+from brickcraft.sim.world import Action
+from brickcraft.sim.trajectory import Waypoint, sample_min_jerk
+
+
+@dataclass
+class ScriptedConfig:
+    """Expert parameters (metres, m/s, degrees, cycles)."""
+
+    clearance_m: float = 0.05
+    align_height_m: float = 0.006
+    touch_height_m: float = 0.001
+    press_depth_m: float = 0.0015
+    speed_mps: float = 0.3
+    align_speed_mps: float = 0.08
+    press_speed_mps: float = 0.01
+    press_hold: int = 3
+    release_hold: int = 2
+    press_force_n: float = 10.0
+    retreat_m: float = 0.06
+    noise_xy_mm: float = 0.0
+    noise_z_mm: float = 0.0
+    noise_yaw_deg: float = 0.0
+    align_noise_mm: float = 0.0
+
+
+class PolicyDone(RuntimeError):
+    """Raised when ``act`` is called on a finished policy."""
+
+
+def target_brick(step, world) -> Brick:
+    """The target's grid brick (design frame): tau applied to the reference's *engaged* pose, else its design pose."""
+    tgt = step.tgt
+    if step.ref is not None and step.tau is not None:
+        eng = world.engaged().get(step.ref.id)
+        ref = step.ref.moved(eng[0], eng[1]) if eng is not None else step.ref
+        pos, rot = step.tau.apply(ref)
+        return tgt.moved(pos, rot)
+    return tgt
+
+
+def hand_target_for(world, brick_centre_m: np.ndarray, brick_yaw: float, body: int) -> tuple[np.ndarray, float]:
+    """EE (position, yaw) that puts the held body at (centre, yaw), given its current offset in the hand."""
+    ee, _ = world.robot.ee_pose()
+    tool_yaw = world.robot.ee_yaw()
+    bpos, bq = world.p.getBasePositionAndOrientation(body, physicsClientId=world.cid)
+    by = quat_yaw_rad(bq)
+    bt = world.brick_of[body].type
+    period = math.pi / 2 if bt.length == bt.width else math.pi
+    # choose the symmetric target yaw closest to the brick's current yaw
+    d = (brick_yaw - by + period / 2) % period - period / 2
+    new_tool_yaw = tool_yaw + d
+    c, s = math.cos(-tool_yaw), math.sin(-tool_yaw)
+    off = np.asarray(bpos) - ee
+    local = np.array([c * off[0] - s * off[1], s * off[0] + c * off[1], off[2]])
+    c2, s2 = math.cos(new_tool_yaw), math.sin(new_tool_yaw)
+    world_off = np.array([c2 * local[0] - s2 * local[1], s2 * local[0] + c2 * local[1], local[2]])
+    return np.asarray(brick_centre_m) - world_off, new_tool_yaw
+
+
+class ScriptedExpert:
+    """The scripted assembly policy."""
+
+    views: tuple[str, ...] = ()
+
+    def __init__(self, config: ScriptedConfig | None = None, seed: int = 0) -> None:
+        self.cfg = config or ScriptedConfig()
+        self.rng = np.random.default_rng(seed)
+        self._plan: list = []
+        self._i = 0
+        self.phase = ""
+        self.target: Brick | None = None
+        self._z_floor: float | None = None
+        self._last_z: float | None = None
+
+    @property
+    def done(self) -> bool:
+        return self._i >= len(self._plan)
+
+    def waypoints(self, step, world) -> list[Waypoint]:
+        """Sparse waypoints for placing the held brick of ``step``."""
+        cfg, rng = self.cfg, self.rng
+        body = world.held
+        if body is None:
+            raise RuntimeError("scripted expert: no brick is held")
+        self.target = target_brick(step, world)
+        centre, quat = brick_pose_m(self.target, world.offset)
+        yaw = quat_yaw_rad(quat)
+        ee_pos, seat_yaw = hand_target_for(world, centre, yaw, body)
+        top_z = world.p.getAABB(world.plate, physicsClientId=world.cid)[1][2]
+        for b, _ in world.interlock.engaged().items():
+            top_z = max(top_z, world.p.getAABB(b, physicsClientId=world.cid)[1][2])
+        bt = self.target.type
+        held_bottom_below_ee = float(ee_pos[2] - (centre[2] - bt.height_m / 2))
+        safe_z = max(top_z + cfg.clearance_m + held_bottom_below_ee, float(ee_pos[2]) + cfg.clearance_m)
+
+        def n(scale_mm):
+            return rng.normal(0.0, scale_mm / 1000.0, 3) if scale_mm > 0 else np.zeros(3)
+
+        free_noise = np.r_[n(cfg.noise_xy_mm)[:2], n(cfg.noise_z_mm)[2]]
+        yaw_noise = math.radians(rng.normal(0.0, cfg.noise_yaw_deg)) if cfg.noise_yaw_deg > 0 else 0.0
+        align = np.r_[n(cfg.align_noise_mm)[:2], 0.0]
+        cur, _ = world.robot.ee_pose()
+        cur_yaw = world._last_target[1] if world._last_target is not None else world.robot.ee_yaw()
+        aligned = ee_pos + align + np.array([0, 0, STUD_HEIGHT_M + cfg.align_height_m])
+        touch = ee_pos + align + np.array([0, 0, STUD_HEIGHT_M + cfg.touch_height_m])
+        press = ee_pos + align - np.array([0, 0, cfg.press_depth_m])
+        above = np.array([ee_pos[0], ee_pos[1], safe_z]) + free_noise
+        retreat = press + np.array([0, 0, cfg.retreat_m]) + free_noise
+        return [
+            Waypoint(np.array([cur[0], cur[1], max(safe_z, cur[2])]), cur_yaw, 1.0, cfg.speed_mps, name="lift"),
+            Waypoint(above, seat_yaw + yaw_noise, 1.0, cfg.speed_mps, name="above"),
+            Waypoint(aligned, seat_yaw, 1.0, cfg.align_speed_mps, hold=1, name="aligned"),
+            Waypoint(touch, seat_yaw, 1.0, cfg.align_speed_mps, name="aligned"),
+            Waypoint(press, seat_yaw, 1.0, cfg.press_speed_mps, hold=cfg.press_hold, name="press"),
+            Waypoint(press, seat_yaw, 0.0, cfg.press_speed_mps, hold=cfg.release_hold, name="release"),
+            Waypoint(retreat, seat_yaw, 0.0, cfg.speed_mps, name="retreat"),
+        ]
+
+    def reset(self, step, world) -> None:
+        """Plan the motion for ``step`` from the world's current state."""
+        wps = self.waypoints(step, world)
+        cur, _ = world.robot.ee_pose()
+        cur_yaw = world._last_target[1] if world._last_target is not None else world.robot.ee_yaw()
+        self._plan = sample_min_jerk(cur, cur_yaw, wps, world.cfg.control_hz)
+        self._i = 0
+        self._z_floor: float | None = None
+
+    def act(self, obs=None) -> Action:
+        """The next 10 Hz action."""
+        if self.done:
+            raise PolicyDone("scripted expert: trajectory finished; call reset() for the next step")
+        p, y, g, name = self._plan[self._i]
+        self._i += 1
+        self.phase = name
+        p = np.asarray(p, dtype=float).copy()
+        # force-guarded press: once the wrist feels press_force_n, go no lower (press until it clicks)
+        if name == "press" and self._z_floor is None and obs is not None and \
+                float(obs.proprio.wrist_force_n[2]) >= self.cfg.press_force_n:
+            self._z_floor = float(self._last_z if self._last_z is not None else p[2])
+        if self._z_floor is not None and name in ("press", "release"):
+            p[2] = max(p[2], self._z_floor)
+        self._last_z = float(p[2])
+        return Action(p, float(y), float(g))

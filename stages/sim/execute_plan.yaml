@@ -1,0 +1,16 @@
+# Long-horizon execution in a seeded trial world (placement, camera, light, distractors from ctx.seed).
+_stage_: sim.execute_plan
+robot: panda_long  # or panda (stock fingers)
+image_size: 96
+renderer: tiny
+randomize: true
+retries: 2
+max_cycles: 200
+engage_force_n: 6.0
+clutch_per_stud_n: 3.0
+capture_xy_mm: 3.0
+capture_yaw_deg: 5.0
+grasp_force_n: 40.0
+record: true        # run.rrd (both cameras every image_every cycles, bricks, actions, wrist force)
+image_every: 5
+step_pictures: true # steps/step_XX.png
