@@ -1,0 +1,277 @@
+"""Configuration dataclasses of the diffusion policy, with dict round trip and diffing.
+
+The policy config is a tree of dataclasses. It is embedded in every checkpoint as a plain dict
+(``config_to_dict``) so that a checkpoint alone rebuilds the policy (``config_from_dict``), and two
+configs are compared key by key (``config_diff``) to refuse a checkpoint that does not match a recipe.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+from dataclasses import dataclass, field
+from typing import Any
+
+VARIANTS = ("brickcraft", "gi_dp")
+ENCODERS = ("small", "resnet18")
+PROPRIO_ROTATIONS = ("yaw", "quat")
+RAW_PROPRIO_DIM = 11
+"""Raw proprio layout: ee_pos_m(3), ee_quat_xyzw(4), gripper(1), wrist_force_N(3)."""
+
+
+@dataclass
+class EncoderConfig:
+    """Image encoder (one instance per view; same family for every view).
+
+    Attributes:
+        name: ``small`` (CNN + spatial softmax, CPU default) or ``resnet18`` (GroupNorm ResNet-18).
+        resize: images are resized to ``resize x resize`` px before cropping.
+        crop: output crop size in px. ``crop < resize``: random crop in training, center crop at eval.
+            ``crop == resize``: random shift by up to ``shift_px`` (replicate padding) in training, none at eval.
+        shift_px: random-shift amplitude (used when ``crop == resize``).
+        feature_dim: output feature size per image.
+        channels: conv widths of the ``small`` CNN (ignored by ``resnet18``).
+        strides: conv strides of the ``small`` CNN, one per channel entry.
+        keypoints: number of spatial-softmax keypoints of ``small``.
+        groups_per_channel: ResNet-18 GroupNorm groups = channels // groups_per_channel.
+    """
+
+    name: str = "small"
+    resize: int = 96
+    crop: int = 96
+    shift_px: int = 4
+    feature_dim: int = 64
+    channels: list[int] = field(default_factory=lambda: [8, 16, 32, 64])
+    strides: list[int] = field(default_factory=lambda: [2, 2, 2, 1])
+    keypoints: int = 32
+    groups_per_channel: int = 16
+
+
+@dataclass
+class TauConfig:
+    """Task encoding tau = (tx, ty, tz, ttheta, ref_is_2x4, tgt_is_2x4) -> ``out_dim`` features.
+
+    Attributes:
+        max_offset: |tx|, |ty|, |tz| must be <= this (grid units); each component has its own embedding table.
+        embed_dim: embedding size per tau component.
+        hidden_dim: MLP hidden width.
+        out_dim: output size (the paper: 32).
+    """
+
+    max_offset: int = 8
+    embed_dim: int = 16
+    hidden_dim: int = 64
+    out_dim: int = 32
+
+
+@dataclass
+class UNetConfig:
+    """1D conditional U-Net over the action sequence.
+
+    Attributes:
+        down_dims: channel widths per level (len(down_dims) - 1 downsamplings, horizon must divide).
+        kernel_size: Conv1d kernel size.
+        n_groups: GroupNorm groups in every conv block.
+        step_embed_dim: diffusion-step sinusoidal embedding size.
+    """
+
+    down_dims: list[int] = field(default_factory=lambda: [32, 64, 128])
+    kernel_size: int = 5
+    n_groups: int = 8
+    step_embed_dim: int = 64
+
+
+@dataclass
+class SchedulerConfig:
+    """DDPM training / DDIM sampling (epsilon prediction).
+
+    Attributes:
+        num_train_steps: DDPM steps used in training.
+        num_inference_steps: DDIM steps at inference.
+        beta_schedule: only ``squaredcos_cap_v2``.
+        clip_sample: clip the predicted x0 to [-1, 1] (actions are min-max normalized).
+        eta: DDIM stochasticity (0 = deterministic).
+    """
+
+    num_train_steps: int = 100
+    num_inference_steps: int = 10
+    beta_schedule: str = "squaredcos_cap_v2"
+    clip_sample: bool = True
+    eta: float = 0.0
+
+
+@dataclass
+class EMAConfig:
+    """EMA with a power-schedule decay ``1 - (1 + step / inv_gamma) ** -power`` clipped to [min, max]."""
+
+    enabled: bool = True
+    inv_gamma: float = 1.0
+    power: float = 0.75
+    min_decay: float = 0.0
+    max_decay: float = 0.9999
+    update_after_step: int = 0
+
+
+@dataclass
+class DiffusionPolicyConfig:
+    """The whole policy.
+
+    Attributes:
+        variant: ``brickcraft`` (tau + situated manual) or ``gi_dp`` (goal image, no tau; the workspace view
+            is then the raw camera frame, not a situated manual).
+        use_workspace: feed the workspace view (the situated manual for ``brickcraft``).
+        obs_horizon: observation steps in the condition.
+        pred_horizon: predicted action steps.
+        action_horizon: executed action steps (``predict_action`` returns this many).
+        action_dim: action = ee_pos_m(3), yaw_rad(1), gripper(1) by default.
+        proprio_rotation: ``yaw`` (sin, cos of the EE yaw: 9 features) or ``quat`` (4 numbers: 11 features).
+        seed: seeds weight init and the default inference noise stream.
+    """
+
+    variant: str = "brickcraft"
+    use_workspace: bool = True
+    obs_horizon: int = 2
+    pred_horizon: int = 16
+    action_horizon: int = 8
+    action_dim: int = 5
+    proprio_rotation: str = "yaw"
+    seed: int = 0
+    encoder: EncoderConfig = field(default_factory=EncoderConfig)
+    tau: TauConfig = field(default_factory=TauConfig)
+    unet: UNetConfig = field(default_factory=UNetConfig)
+    scheduler: SchedulerConfig = field(default_factory=SchedulerConfig)
+    ema: EMAConfig = field(default_factory=EMAConfig)
+
+    @property
+    def use_tau(self) -> bool:
+        """Whether tau enters the condition (BrickCraft only)."""
+        return self.variant == "brickcraft"
+
+    @property
+    def use_goal(self) -> bool:
+        """Whether a goal image enters the condition (GI-DP only)."""
+        return self.variant == "gi_dp"
+
+    @property
+    def proprio_dim(self) -> int:
+        """Proprio features fed to the network (after the rotation conversion)."""
+        return 9 if self.proprio_rotation == "yaw" else RAW_PROPRIO_DIM
+
+    def validate(self) -> "DiffusionPolicyConfig":
+        """Raise ValueError naming the first inconsistent field; return self."""
+        if self.variant not in VARIANTS:
+            raise ValueError(f"variant must be one of {VARIANTS}, got {self.variant!r}")
+        if self.encoder.name not in ENCODERS:
+            raise ValueError(f"encoder.name must be one of {ENCODERS}, got {self.encoder.name!r}")
+        if self.proprio_rotation not in PROPRIO_ROTATIONS:
+            raise ValueError(f"proprio_rotation must be one of {PROPRIO_ROTATIONS}, got {self.proprio_rotation!r}")
+        if len(self.encoder.strides) != len(self.encoder.channels):
+            raise ValueError(f"encoder.strides {self.encoder.strides} and encoder.channels {self.encoder.channels} "
+                             "must have the same length")
+        if self.encoder.crop > self.encoder.resize:
+            raise ValueError(f"encoder.crop ({self.encoder.crop}) must be <= encoder.resize ({self.encoder.resize})")
+        if not 1 <= self.action_horizon <= self.pred_horizon - self.obs_horizon + 1:
+            raise ValueError(f"action_horizon ({self.action_horizon}) must be in [1, pred_horizon - obs_horizon + 1]"
+                             f" = [1, {self.pred_horizon - self.obs_horizon + 1}]")
+        levels = len(self.unet.down_dims) - 1
+        if self.pred_horizon % (2 ** levels):
+            raise ValueError(f"pred_horizon ({self.pred_horizon}) must be divisible by 2**{levels} "
+                             f"(unet.down_dims has {levels + 1} levels)")
+        if any(c % self.unet.n_groups for c in self.unet.down_dims):
+            raise ValueError(f"every unet.down_dims entry {self.unet.down_dims} must be divisible by "
+                             f"unet.n_groups={self.unet.n_groups}")
+        if self.scheduler.beta_schedule != "squaredcos_cap_v2":
+            raise ValueError("scheduler.beta_schedule must be 'squaredcos_cap_v2', "
+                             f"got {self.scheduler.beta_schedule!r}")
+        if not 1 <= self.scheduler.num_inference_steps <= self.scheduler.num_train_steps:
+            raise ValueError("scheduler.num_inference_steps must be in [1, num_train_steps]")
+        if not self.use_workspace and self.variant == "brickcraft":
+            raise ValueError("variant 'brickcraft' needs use_workspace=True "
+                             "(the situated manual is its workspace view)")
+        return self
+
+
+def small_config(**overrides: Any) -> DiffusionPolicyConfig:
+    """The CPU default: small CNN + spatial softmax at 96 px."""
+    return DiffusionPolicyConfig(**overrides).validate()
+
+
+def resnet18_config(**overrides: Any) -> DiffusionPolicyConfig:
+    """The paper's encoder: GroupNorm ResNet-18, 256 px resize, 224 crop, 512-d features."""
+    cfg = DiffusionPolicyConfig(**overrides)
+    cfg.encoder = EncoderConfig(name="resnet18", resize=256, crop=224, feature_dim=512)
+    return cfg.validate()
+
+
+PRESETS = ("small", "resnet18", "gi_dp", "gi_dp_resnet18")
+
+
+def preset_config(name: str, **overrides: Any) -> DiffusionPolicyConfig:
+    """Named configs for recipes: ``small`` (BrickCraft, CPU default), ``resnet18`` (BrickCraft, paper encoder),
+    ``gi_dp`` / ``gi_dp_resnet18`` (the goal-image baseline with either encoder)."""
+    if name not in PRESETS:
+        raise ValueError(f"unknown policy preset {name!r}; expected one of {PRESETS}")
+    if name.startswith("gi_dp"):
+        overrides.setdefault("variant", "gi_dp")
+    return resnet18_config(**overrides) if name.endswith("resnet18") else small_config(**overrides)
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items()}
+    return value
+
+
+def config_to_dict(cfg: Any) -> dict[str, Any]:
+    """Nested dataclass -> nested dict of plain Python values (lists, not tuples)."""
+    return _plain(dataclasses.asdict(cfg))
+
+
+def config_from_dict(cls: type, data: dict[str, Any], _where: str = "") -> Any:
+    """Nested dict -> dataclass ``cls``; raises ValueError naming unknown keys."""
+    fields = {f.name: f for f in dataclasses.fields(cls)}
+    unknown = sorted(set(data) - set(fields))
+    if unknown:
+        raise ValueError(f"unknown config keys for {cls.__name__}: {[_where + k for k in unknown]}")
+    kwargs: dict[str, Any] = {}
+    for name, value in data.items():
+        sub = _dataclass_type(cls, name)
+        kwargs[name] = config_from_dict(sub, value, f"{_where}{name}.") if sub is not None else value
+    return cls(**kwargs)
+
+
+def _dataclass_type(cls: type, name: str) -> type | None:
+    fld = next(f for f in dataclasses.fields(cls) if f.name == name)
+    if fld.default_factory is not dataclasses.MISSING:  # type: ignore[misc]
+        probe = fld.default_factory()  # type: ignore[misc]
+        if dataclasses.is_dataclass(probe):
+            return type(probe)
+    return None
+
+
+def flatten(data: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+    """``{"a": {"b": 1}}`` -> ``{"a.b": 1}``."""
+    out: dict[str, Any] = {}
+    for key, value in data.items():
+        if isinstance(value, dict):
+            out.update(flatten(value, f"{prefix}{key}."))
+        else:
+            out[f"{prefix}{key}"] = value
+    return out
+
+
+def config_diff(a: dict[str, Any], b: dict[str, Any]) -> dict[str, tuple[Any, Any]]:
+    """Dotted keys whose values differ between two config dicts -> (a value, b value)."""
+    fa, fb = flatten(a), flatten(b)
+    missing = "<absent>"
+    return {k: (fa.get(k, missing), fb.get(k, missing)) for k in sorted(set(fa) | set(fb))
+            if fa.get(k, missing) != fb.get(k, missing)}
+
+
+def signature(data: Any) -> str:
+    """Short stable hash (sha256, 16 hex digits) of a JSON-serialisable value."""
+    text = json.dumps(_plain(data), sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()[:16]

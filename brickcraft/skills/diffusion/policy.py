@@ -1,0 +1,159 @@
+"""The tau-conditioned diffusion policy (and its GI-DP variant): training loss and action-chunk inference."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+from .conditioning import ObservationConditioner, proprio_features
+from .config import DiffusionPolicyConfig
+from .ema import EMA
+from .model import ConditionalUnet1D
+from .normalizer import MinMaxNormalizer
+from .scheduler import DDIMScheduler
+
+IMAGE_KEYS = ("ws_rgb", "wrist_rgb", "goal_rgb")
+
+
+class DiffusionPolicy(nn.Module):
+    """Observation (2 steps) -> chunk of future actions, by DDIM denoising with a FiLM-conditioned 1D U-Net.
+
+    Actions are ``float[A]`` = ee_pos_m(3), yaw_rad(1), gripper(1) by default, absolute. The predicted sequence
+    covers steps ``t - obs_horizon + 1 ... t - obs_horizon + pred_horizon``; ``predict_action`` returns the
+    ``action_horizon`` steps starting at the current step ``t``.
+
+    Attributes:
+        config: the validated :class:`DiffusionPolicyConfig`.
+        nets: ``obs`` (:class:`ObservationConditioner`) and ``unet`` (:class:`ConditionalUnet1D`), trained.
+        ema: :class:`EMA` of ``nets`` (used for inference) or None.
+        action_normalizer, proprio_normalizer: min-max normalizers (buffers, in the state_dict).
+        data_signature: signature of the data the normalizers were fitted on ("" until fitted).
+    """
+
+    def __init__(self, config: DiffusionPolicyConfig | None = None) -> None:
+        super().__init__()
+        self.config = (config or DiffusionPolicyConfig()).validate()
+        cfg = self.config
+        with torch.random.fork_rng(devices=[]):
+            torch.manual_seed(cfg.seed)
+            obs = ObservationConditioner(cfg)
+            unet = ConditionalUnet1D(cfg.action_dim, obs.cond_dim, list(cfg.unet.down_dims), cfg.unet.kernel_size,
+                                     cfg.unet.n_groups, cfg.unet.step_embed_dim)
+        self.nets = nn.ModuleDict({"obs": obs, "unet": unet})
+        self.action_normalizer = MinMaxNormalizer(cfg.action_dim)
+        self.proprio_normalizer = MinMaxNormalizer(cfg.proprio_dim)
+        e = cfg.ema
+        self.ema = EMA(self.nets, e.inv_gamma, e.power, e.min_decay, e.max_decay, e.update_after_step) \
+            if e.enabled else None
+        s = cfg.scheduler
+        self.scheduler = DDIMScheduler(s.num_train_steps, s.num_inference_steps, s.clip_sample, s.eta)
+        self.data_signature = ""
+        self.checkpoint_extra: dict[str, Any] = {}
+        self._noise = torch.Generator().manual_seed(cfg.seed)
+
+    # ----------------------------------------------------------------------------------------------- data
+    def fit_normalizers(self, actions: np.ndarray, proprio_raw: np.ndarray, data_signature: str = "") -> None:
+        """Fit min-max ranges on all training ``actions: float[N, A]`` and raw ``proprio: float[N, 11]``."""
+        actions = np.asarray(actions, dtype=np.float32).reshape(-1, self.config.action_dim)
+        self.action_normalizer.fit(actions)
+        self.proprio_normalizer.fit(proprio_features(proprio_raw, self.config.proprio_rotation))
+        self.data_signature = data_signature
+
+    def _obs_tensors(self, obs: Mapping[str, Any]) -> dict[str, torch.Tensor]:
+        """Batched raw observation arrays -> tensors the conditioner takes (proprio converted + normalized)."""
+        out: dict[str, torch.Tensor] = {}
+        for key in IMAGE_KEYS:
+            if key in obs and obs[key] is not None:
+                arr = torch.as_tensor(np.asarray(obs[key]))
+                if arr.dtype != torch.uint8:
+                    raise TypeError(f"obs[{key!r}] must be uint8 RGB, got {arr.dtype}")
+                out[key] = arr
+        feats = proprio_features(np.asarray(obs["proprio"]), self.config.proprio_rotation)
+        out["proprio"] = self.proprio_normalizer.normalize(torch.from_numpy(feats))
+        if "tau" in obs and obs["tau"] is not None:
+            out["tau"] = torch.as_tensor(np.asarray(obs["tau"]), dtype=torch.long)
+        return out
+
+    # ----------------------------------------------------------------------------------------------- training
+    def compute_loss(self, batch: Mapping[str, Any], generator: torch.Generator | None = None) -> torch.Tensor:
+        """Epsilon-prediction MSE on a batch (scalar tensor with grad through ``nets``).
+
+        ``batch``: ``ws_rgb, wrist_rgb: uint8[B, To, H, W, 3]``, ``proprio: float[B, To, 11]`` (raw),
+        ``action: float[B, Tp, A]`` (raw), ``tau: int[B, 6]`` (brickcraft), ``goal_rgb: uint8[B, H, W, 3]`` (gi_dp).
+        """
+        cfg = self.config
+        action = torch.as_tensor(np.asarray(batch["action"]), dtype=torch.float32)
+        if action.shape[1:] != (cfg.pred_horizon, cfg.action_dim):
+            raise ValueError(f"batch['action'] must be [B, {cfg.pred_horizon}, {cfg.action_dim}], "
+                             f"got {tuple(action.shape)}")
+        x0 = self.action_normalizer.normalize(action)
+        cond = self.nets["obs"](self._obs_tensors(batch), generator=generator)
+        b = x0.shape[0]
+        noise = torch.randn(x0.shape, generator=generator)
+        t = torch.randint(0, self.scheduler.num_train_steps, (b,), generator=generator)
+        x_t = self.scheduler.add_noise(x0, noise, t)
+        return F.mse_loss(self.nets["unet"](x_t, t, cond), noise)
+
+    def update_ema(self) -> None:
+        """Blend the current weights into the EMA (call after each optimiser step)."""
+        if self.ema is not None:
+            self.ema.update(self.nets)
+
+    # ----------------------------------------------------------------------------------------------- inference
+    def inference_nets(self) -> nn.ModuleDict:
+        """The weights used at inference: the EMA average when enabled."""
+        return self.ema.averaged if self.ema is not None else self.nets  # type: ignore[return-value]
+
+    @torch.inference_mode()
+    def predict_action_sequence(self, obs: Mapping[str, Any], seed: int | None = None) -> np.ndarray:
+        """Full denoised sequence ``float32[B, pred_horizon, A]`` (raw units) for a batched observation."""
+        cfg = self.config
+        nets = self.inference_nets()
+        was_training = nets.training
+        nets.eval()
+        try:
+            gen = self._noise if seed is None else torch.Generator().manual_seed(int(seed))
+            cond = nets["obs"](self._obs_tensors(obs))
+            b = cond.shape[0]
+            unet = nets["unet"]
+            x = self.scheduler.sample(lambda x_t, t: unet(x_t, t, cond), (b, cfg.pred_horizon, cfg.action_dim),
+                                      generator=gen)
+            return self.action_normalizer.unnormalize(x).numpy().astype(np.float32)
+        finally:
+            nets.train(was_training)
+
+    def predict_action(self, obs: Mapping[str, Any], seed: int | None = None) -> np.ndarray:
+        """The action chunk to execute: ``float32[action_horizon, A]`` (or ``[B, action_horizon, A]`` if batched).
+
+        ``obs``: ``ws_rgb, wrist_rgb: uint8[To, H, W, 3]``, ``proprio: float[To, 11]`` (raw, oldest first),
+        ``tau: int[6]`` (brickcraft) and ``goal_rgb: uint8[H, W, 3]`` (gi_dp); a leading batch axis is allowed.
+        ``seed`` fixes the initial noise; None draws from the policy's own stream (seeded by ``config.seed``).
+        """
+        proprio = np.asarray(obs["proprio"])
+        batched = proprio.ndim == 3
+        if not batched:
+            obs = {k: (None if v is None else np.asarray(v)[None]) for k, v in obs.items()}
+        seq = self.predict_action_sequence(obs, seed=seed)
+        start = self.config.obs_horizon - 1
+        chunk = seq[:, start:start + self.config.action_horizon]
+        return chunk if batched else chunk[0]
+
+    # ----------------------------------------------------------------------------------------------- checkpoints
+    def save_checkpoint(self, path: str | Path, extra: dict[str, Any] | None = None) -> Path:
+        """Atomically write a checkpoint that alone rebuilds this policy (see :mod:`.checkpoint`)."""
+        from .checkpoint import save_checkpoint
+
+        return save_checkpoint(self, path, extra)
+
+    @classmethod
+    def load_checkpoint(cls, path: str | Path, expect_config: DiffusionPolicyConfig | dict | None = None
+                        ) -> "DiffusionPolicy":
+        """Rebuild a policy from a checkpoint; refuses one whose config differs from ``expect_config``."""
+        from .checkpoint import load_checkpoint
+
+        return load_checkpoint(path, expect_config)
