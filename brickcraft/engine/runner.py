@@ -125,7 +125,8 @@ def _fetch_spec(inputs: Mapping[str, Any]) -> tuple[tuple[str, int, Any, Any], .
 
 def _output_ok(v: Any, t: Any) -> bool:
     """Runtime check of an output against a plain-class port type (numpy scalars count as numbers)."""
-    if not isinstance(t, type) or t is object or isinstance(v, t):
+    # typing.Any is a class on Python 3.11+, but isinstance() refuses it.
+    if t is Any or not isinstance(t, type) or t is object or isinstance(v, t):
         return True
     if t is bool:
         return isinstance(v, np.bool_)

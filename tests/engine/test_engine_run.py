@@ -286,3 +286,18 @@ def test_recipe_options_node_overrides_and_engine_keys(project):
     assert len(res["make.blob"].data) == 6
     assert res["m.v"][1] == pytest.approx(1 + float(np.random.default_rng(derive_seed(5, 1)).random()))
     assert (project.root / "outputs/x/make").is_dir()
+
+
+def test_output_port_typed_any_accepts_any_value(tmp_path):
+    from typing import Any
+
+    from brickcraft.engine import Stage
+
+    class AnyOut(Stage):
+        outputs = {"state": Any}
+
+        def run(self, ctx):
+            return {"state": {"anything": 1}}
+
+    res = Pipeline({"a": StageNode(AnyOut)}).run(seed=0, run_dir=tmp_path, cache=False)
+    assert res["a.state"] == {"anything": 1}

@@ -1,0 +1,471 @@
+"""On-disk episode store: one folder per dataset, one compressed ``.npz`` per episode, a JSON-lines index.
+
+Layout::
+
+    <root>/meta.json                 format version, fields (dtype, per-step shape, unit), fps, creator config
+    <root>/index.jsonl               one line per finished episode (metadata), written after its npz is in place
+    <root>/episodes/000123.npz       per-step arrays of episode 123
+    <root>/episodes/000123.<layer>.npz   derived arrays (e.g. ``manual_dim``: the situated-manual frames)
+    <root>/layers/<layer>.jsonl      index of a derived layer
+    <root>/index.lock                advisory lock serialising index updates across processes
+
+Every file is written under a temporary name (``.tmp-<pid>-...``) and ``os.replace``d; the index is rewritten
+whole (temp + replace) under ``index.lock``. An episode is *done* only when its npz exists and its index line
+names it with the npz's checksum; a writer killed at any point leaves nothing a reader trusts.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import hashlib
+import json
+import os
+import re
+import uuid
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Iterable, Iterator
+
+import numpy as np
+
+FORMAT = "brickcraft-episodes"
+FORMAT_VERSION = 1
+FPS = 10
+
+#: Per-step fields: name -> (dtype, shape after the T axis with H/W symbolic, unit, meaning).
+STEP_FIELDS: dict[str, tuple[str, tuple, str, str]] = {
+    "ws_rgb": ("uint8", ("H", "W", 3), "", "workspace camera RGB, observed before the action"),
+    "wrist_rgb": ("uint8", ("Hw", "Ww", 3), "", "wrist camera RGB"),
+    "proprio": ("float32", (11,), "m, quat xyzw, m, N",
+                "ee_pos_m(3), ee_quat_xyzw(4), gripper_opening_m(1), wrist_force_n(3)"),
+    "action": ("float32", (5,), "m, rad, 0..1", "commanded grasp point xyz (world), yaw, gripper (1 = closed)"),
+    "ee_pos_m": ("float32", (3,), "m", "end-effector grasp point, world frame"),
+    "gripper": ("float32", (), "m", "gripper opening between the pads"),
+    "wrist_force_n": ("float32", (3,), "N", "external force on the hand, world axes"),
+    "mask_ref": ("bool", ("H", "W"), "", "ground truth: reference brick pixels in ws_rgb"),
+    "mask_str": ("bool", ("H", "W"), "", "ground truth: structure bricks (target excluded)"),
+    "mask_grip": ("bool", ("H", "W"), "", "ground truth: robot (gripper and arm) pixels"),
+    "mask_tgt": ("bool", ("H", "W"), "", "ground truth: target brick pixels"),
+}
+#: Per-episode arrays stored in the npz beside the per-step ones.
+EPISODE_ARRAYS: dict[str, tuple[str, tuple, str, str]] = {
+    "tau": ("int64", (6,), "grid", "task encoding [tx, ty, tz, ttheta, ref_is_2x4, tgt_is_2x4]"),
+}
+#: Fields of a derived layer (``manual_<style>``) written by augmentation.
+LAYER_FIELDS: dict[str, tuple[str, tuple, str, str]] = {
+    "manual_rgb": ("uint8", ("H", "W", 3), "", "situated manual of ws_rgb (per step)"),
+    "mask_ref_est": ("bool", ("H", "W"), "", "estimated reference mask used for the manual (per step)"),
+    "grounded": ("bool", (), "", "alignment succeeded on the first frame (per episode, scalar)"),
+    "ref_rgb": ("uint8", ("H", "W", 3), "", "rendered expected state before the step (per episode)"),
+    "goal_rgb": ("uint8", ("H", "W", 3), "", "rendered expected state after the step (per episode)"),
+}
+#: Index keys that vary between identical recordings (left out of :meth:`EpisodeStore.digest`).
+VOLATILE = frozenset({"wall_s", "resumed"})
+REQUIRED_STEP = ("ws_rgb", "wrist_rgb", "proprio", "action")
+_TMP = re.compile(r"\.tmp-(\d+)-")
+_LAYER = re.compile(r"^[a-z][a-z0-9_]*$")
+
+
+class StoreError(RuntimeError):
+    """A store that is missing, malformed or incompatible with what is asked of it."""
+
+
+def _fsync_write(path: Path, data: bytes) -> None:
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}-{uuid.uuid4().hex[:8]}")
+    with open(tmp, "wb") as f:
+        f.write(data)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+
+
+def _sha256(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for chunk in iter(lambda: f.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+def _json_default(o: Any) -> Any:
+    if isinstance(o, np.generic):
+        return o.item()
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    if isinstance(o, Path):
+        return str(o)
+    raise TypeError(f"not JSON-serialisable in episode metadata: {type(o).__name__}")
+
+
+def field_table(image_hw: tuple[int, int], wrist_hw: tuple[int, int]) -> dict[str, dict]:
+    """``meta.json`` field descriptions with the symbolic image sizes filled in."""
+    subst = {"H": image_hw[0], "W": image_hw[1], "Hw": wrist_hw[0], "Ww": wrist_hw[1]}
+    out = {}
+    for group, table in (("step", STEP_FIELDS), ("episode", EPISODE_ARRAYS), ("layer", LAYER_FIELDS)):
+        for name, (dtype, shape, unit, doc) in table.items():
+            out[name] = {"kind": group, "dtype": dtype, "shape": [subst.get(s, s) for s in shape], "unit": unit,
+                         "doc": doc}
+    return out
+
+
+@dataclass
+class EpisodeRef:
+    """One finished episode: its index metadata and lazily loaded arrays."""
+
+    store: "EpisodeStore"
+    info: dict[str, Any]
+
+    @property
+    def episode(self) -> int:
+        return int(self.info["episode"])
+
+    @property
+    def steps(self) -> int:
+        return int(self.info["steps"])
+
+    @property
+    def path(self) -> Path:
+        return self.store.episode_path(self.episode)
+
+    def load(self, keys: Iterable[str] | None = None, layers: Iterable[str] = ()) -> dict[str, np.ndarray]:
+        """Arrays of this episode (all, or ``keys``), plus every array of the named derived ``layers``."""
+        want = None if keys is None else set(keys)
+        out: dict[str, np.ndarray] = {}
+        with np.load(self.path) as data:
+            for k in data.files:
+                if want is None or k in want:
+                    out[k] = data[k]
+        if want is not None and want - set(out):
+            raise StoreError(f"episode {self.episode}: no field(s) {sorted(want - set(out))} in {self.path.name}")
+        for layer in layers:
+            lp = self.store.layer_path(self.episode, layer)
+            if self.store.layer_entry(self.episode, layer) is None or not lp.exists():
+                raise StoreError(f"episode {self.episode}: layer {layer!r} not written "
+                                 f"(run recipes/augment.yaml for it)")
+            with np.load(lp) as data:
+                out.update({k: data[k] for k in data.files})
+        return out
+
+
+class EpisodeStore:
+    """A dataset folder of episodes (see the module docstring).
+
+    Args:
+        path: the dataset folder; it must hold ``meta.json`` (use :meth:`create` to make one).
+    """
+
+    def __init__(self, path: str | Path) -> None:
+        self.root = Path(path)
+        self._index_cache: dict[str | None, tuple[tuple, dict[int, dict]]] = {}
+        meta_path = self.root / "meta.json"
+        if not meta_path.exists():
+            raise StoreError(f"no episode store at {self.root} (missing meta.json; create one with "
+                             f"EpisodeStore.create or recipes/collect_demos.yaml)")
+        try:
+            self.meta = json.loads(meta_path.read_text())
+        except json.JSONDecodeError as exc:
+            raise StoreError(f"{meta_path}: malformed JSON: {exc}") from None
+        if self.meta.get("format") != FORMAT or self.meta.get("version") != FORMAT_VERSION:
+            raise StoreError(f"{meta_path}: format {self.meta.get('format')!r} version {self.meta.get('version')!r}; "
+                             f"this code reads {FORMAT!r} version {FORMAT_VERSION}")
+
+    # --- creation ---------------------------------------------------------------------------------------------
+    @classmethod
+    def create(cls, path: str | Path, image_hw: tuple[int, int] = (96, 96), wrist_hw: tuple[int, int] | None = None,
+               creator: dict | None = None, fps: int = FPS) -> "EpisodeStore":
+        """Open the store at ``path``, creating it if needed; an existing one must have the same image sizes/fps."""
+        root = Path(path)
+        wrist_hw = tuple(wrist_hw or image_hw)
+        image_hw = tuple(image_hw)
+        meta_path = root / "meta.json"
+        if meta_path.exists():
+            store = cls(root)
+            m = store.meta
+            have = (tuple(m["image_hw"]), tuple(m["wrist_hw"]), m["fps"])
+            if have != (image_hw, wrist_hw, fps):
+                raise StoreError(f"{root}: existing store has image_hw={have[0]} wrist_hw={have[1]} fps={have[2]}, "
+                                 f"asked for {image_hw} {wrist_hw} {fps}; use another out dir")
+            return store
+        (root / "episodes").mkdir(parents=True, exist_ok=True)
+        meta = {"format": FORMAT, "version": FORMAT_VERSION, "fps": fps, "image_hw": list(image_hw),
+                "wrist_hw": list(wrist_hw), "fields": field_table(image_hw, wrist_hw), "creator": creator or {}}
+        _fsync_write(meta_path, json.dumps(meta, indent=1, sort_keys=True, default=_json_default).encode())
+        return cls(root)
+
+    # --- paths --------------------------------------------------------------------------------------------------
+    def episode_path(self, episode: int) -> Path:
+        return self.root / "episodes" / f"{int(episode):06d}.npz"
+
+    def layer_path(self, episode: int, layer: str) -> Path:
+        return self.root / "episodes" / f"{int(episode):06d}.{layer}.npz"
+
+    def _index_path(self, layer: str | None = None) -> Path:
+        return self.root / "index.jsonl" if layer is None else self.root / "layers" / f"{layer}.jsonl"
+
+    @contextmanager
+    def _lock(self) -> Iterator[None]:
+        with open(self.root / "index.lock", "a+") as f:
+            fcntl.flock(f.fileno(), fcntl.LOCK_EX)
+            try:
+                yield
+            finally:
+                fcntl.flock(f.fileno(), fcntl.LOCK_UN)
+
+    # --- index --------------------------------------------------------------------------------------------------
+    def _read_index(self, layer: str | None = None) -> dict[int, dict]:
+        """Episode -> entry (last line wins); unparsable lines (never written by this code) are skipped."""
+        p = self._index_path(layer)
+        out: dict[int, dict] = {}
+        try:
+            st = p.stat()
+        except FileNotFoundError:
+            return out
+        key = (st.st_mtime_ns, st.st_size, st.st_ino)
+        cached = self._index_cache.get(layer)
+        if cached is not None and cached[0] == key:
+            return dict(cached[1])
+        for line in p.read_text().splitlines():
+            try:
+                e = json.loads(line)
+                out[int(e["episode"])] = e
+            except (json.JSONDecodeError, KeyError, TypeError, ValueError):
+                continue
+        self._index_cache[layer] = (key, dict(out))
+        return out
+
+    def _write_entry(self, entry: dict, layer: str | None = None) -> None:
+        p = self._index_path(layer)
+        p.parent.mkdir(parents=True, exist_ok=True)
+        with self._lock():
+            entries = self._read_index(layer)
+            entries[int(entry["episode"])] = entry
+            text = "".join(json.dumps(entries[k], sort_keys=True, default=_json_default) + "\n"
+                           for k in sorted(entries))
+            _fsync_write(p, text.encode())
+
+    def _trusted(self, ep: int, e: dict, layer: str | None) -> bool:
+        path = self.episode_path(ep) if layer is None else self.layer_path(ep, layer)
+        try:
+            return path.stat().st_size == int(e.get("bytes", -1))
+        except FileNotFoundError:
+            return False
+
+    def entries(self, layer: str | None = None) -> dict[int, dict]:
+        """Trusted entries: the index line exists and the npz it names is in place (same byte size)."""
+        return {ep: e for ep, e in self._read_index(layer).items() if self._trusted(ep, e, layer)}
+
+    def has(self, episode: int) -> bool:
+        """Whether ``episode`` is done (npz + index line)."""
+        return self.entry(episode) is not None
+
+    def entry(self, episode: int) -> dict | None:
+        """The trusted index entry of ``episode`` (None: not done)."""
+        return self.layer_entry(episode, None)
+
+    def layer_entry(self, episode: int, layer: str | None) -> dict | None:
+        """The trusted entry of ``episode`` in ``layer`` (None: the raw episode index)."""
+        e = self._read_index(layer).get(int(episode))
+        return e if e is not None and self._trusted(int(episode), e, layer) else None
+
+    # --- writing ------------------------------------------------------------------------------------------------
+    def _check_arrays(self, arrays: dict[str, np.ndarray], table: dict, where: str, per_step: Iterable[str]) -> int:
+        hw = {"H": self.meta["image_hw"][0], "W": self.meta["image_hw"][1], "Hw": self.meta["wrist_hw"][0],
+              "Ww": self.meta["wrist_hw"][1]}
+        unknown = sorted(set(arrays) - set(table))
+        if unknown:
+            raise StoreError(f"{where}: unknown field(s) {unknown}; known: {sorted(table)}")
+        t = None
+        per_step = set(per_step)
+        for name, arr in arrays.items():
+            dtype, shape, _, _ = table[name]
+            arr = np.asarray(arr)
+            want = tuple(hw.get(s, s) for s in shape)
+            if name in per_step:
+                got = arr.shape[1:]
+                if t is None:
+                    t = arr.shape[0] if arr.ndim else -1
+                if arr.ndim == 0 or arr.shape[0] != t:
+                    raise StoreError(f"{where}: {name} has {arr.shape[0] if arr.ndim else 'no'} steps, expected {t}")
+            else:
+                got = arr.shape
+            if got != want or arr.dtype != np.dtype(dtype):
+                step = "[T," if name in per_step else "["
+                raise StoreError(f"{where}: {name} must be {dtype}{step}{','.join(map(str, want))}], "
+                                 f"got {arr.dtype}{list(arr.shape)}")
+        if t == 0:
+            raise StoreError(f"{where}: empty episode (0 steps)")
+        return int(t or 0)
+
+    def _save_npz(self, path: Path, arrays: dict[str, np.ndarray]) -> int:
+        tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}-{uuid.uuid4().hex[:8]}")
+        with open(tmp, "wb") as f:
+            np.savez_compressed(f, **arrays)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+        return path.stat().st_size
+
+    def write_episode(self, episode: int, arrays: dict[str, np.ndarray], info: dict[str, Any]) -> dict:
+        """Write one episode (npz first, then its index line); returns the index entry.
+
+        Args:
+            episode: episode number (the file name).
+            arrays: the per-step fields (``STEP_FIELDS``; the four ``REQUIRED_STEP`` ones at least) and ``tau``.
+            info: JSON-able metadata (tau, ref_id, target_id, structure, skill, split, seed, success, ...).
+        """
+        missing = [k for k in (*REQUIRED_STEP, "tau") if k not in arrays]
+        if missing:
+            raise StoreError(f"episode {episode}: missing field(s) {missing}")
+        table = {**STEP_FIELDS, **EPISODE_ARRAYS}
+        t = self._check_arrays(arrays, table, f"episode {episode}", STEP_FIELDS)
+        path = self.episode_path(episode)
+        size = self._save_npz(path, arrays)
+        entry = {**info, "episode": int(episode), "file": f"episodes/{path.name}", "steps": t, "bytes": size,
+                 "sha256": _sha256(path), "tau": [int(v) for v in np.asarray(arrays["tau"]).tolist()]}
+        self._write_entry(entry)
+        return entry
+
+    def write_layer(self, episode: int, layer: str, arrays: dict[str, np.ndarray], info: dict | None = None) -> dict:
+        """Write a derived layer of a done episode (e.g. ``manual_dim``) beside its raw arrays."""
+        if not _LAYER.match(layer):
+            raise StoreError(f"layer name {layer!r}: use lowercase letters, digits and '_'")
+        base = self.entry(episode)
+        if base is None:
+            raise StoreError(f"episode {episode} is not in the store (cannot add layer {layer!r})")
+        per_step = {"manual_rgb", "mask_ref_est"}
+        t = self._check_arrays(arrays, LAYER_FIELDS, f"episode {episode} layer {layer}", per_step & set(arrays))
+        if t and t != base["steps"]:
+            raise StoreError(f"episode {episode} layer {layer}: {t} steps, the episode has {base['steps']}")
+        path = self.layer_path(episode, layer)
+        size = self._save_npz(path, arrays)
+        entry = {**(info or {}), "episode": int(episode), "file": f"episodes/{path.name}", "bytes": size,
+                 "sha256": _sha256(path), "base_sha256": base["sha256"]}
+        self._write_entry(entry, layer)
+        return entry
+
+    # --- maintenance ----------------------------------------------------------------------------------------------
+    def clean_temp(self) -> list[Path]:
+        """Delete temporary files left by writers that are no longer running; returns what was removed."""
+        removed = []
+        for p in list(self.root.glob(".*.tmp-*")) + list((self.root / "episodes").glob(".*.tmp-*")) + \
+                list((self.root / "layers").glob(".*.tmp-*")):
+            m = _TMP.search(p.name)
+            pid = int(m.group(1)) if m else -1
+            alive = pid == os.getpid()  # this process's own writes may be in progress
+            if pid > 0 and not alive:
+                try:
+                    os.kill(pid, 0)
+                    alive = True
+                except ProcessLookupError:
+                    alive = False
+                except PermissionError:
+                    alive = True
+            if not alive:
+                p.unlink(missing_ok=True)
+                removed.append(p)
+        return removed
+
+    def verify(self) -> list[int]:
+        """Episodes whose npz no longer matches the SHA-256 in its index line (full read of every file)."""
+        return [ep for ep, e in sorted(self.entries().items()) if _sha256(self.episode_path(ep)) != e.get("sha256")]
+
+    def orphans(self) -> list[Path]:
+        """Episode files without a trusted index line (a writer died between npz and index): redone on resume."""
+        done = self.entries()
+        out = []
+        for p in sorted((self.root / "episodes").glob("[0-9]*.npz")):
+            stem = p.name.split(".")[0]
+            if p.name == f"{stem}.npz" and int(stem) not in done:
+                out.append(p)
+        return out
+
+    # --- reading ------------------------------------------------------------------------------------------------
+    def episodes(self, skill: str | Iterable[str] | None = None, split: str | Iterable[str] | None = None,
+                 success: bool | None = None, layer: str | None = None) -> list[EpisodeRef]:
+        """Done episodes in episode order, filtered by skill(s), split(s), success, and having ``layer``."""
+
+        def allowed(value, want) -> bool:
+            if want is None:
+                return True
+            return value == want if isinstance(want, str) else value in set(want)
+
+        have_layer = self.entries(layer) if layer is not None else None
+        out = []
+        for ep, e in sorted(self.entries().items()):
+            if not allowed(e.get("skill"), skill) or not allowed(e.get("split"), split):
+                continue
+            if success is not None and bool(e.get("success")) != success:
+                continue
+            if have_layer is not None and ep not in have_layer:
+                continue
+            out.append(EpisodeRef(self, e))
+        return out
+
+    def __len__(self) -> int:
+        return len(self.entries())
+
+    def layers(self) -> list[str]:
+        """Names of the derived layers with an index."""
+        d = self.root / "layers"
+        return sorted(p.stem for p in d.glob("*.jsonl")) if d.exists() else []
+
+    def digest(self) -> str:
+        """Content hash for the engine cache: meta.json plus every trusted index and layer entry.
+
+        Timing fields (``wall_s``) are left out, so the same data recorded on another executor digests the same.
+        """
+        h = hashlib.sha256()
+        h.update((self.root / "meta.json").read_bytes())
+        for layer in (None, *self.layers()):
+            h.update(repr(layer).encode())
+            for ep, e in sorted(self.entries(layer).items()):
+                e = {k: v for k, v in e.items() if k not in VOLATILE}
+                h.update(json.dumps(e, sort_keys=True, default=_json_default).encode())
+        return h.hexdigest()
+
+    def as_training_dataset(self, skill: str | Iterable[str] | None = None, split: str | Iterable[str] | None = None,
+                            workspace: str = "manual_dim", goal: bool | str = False, success_only: bool = True):
+        """The episodes as the diffusion trainer's ``EpisodeDataset``.
+
+        Args:
+            skill, split: filters (see :meth:`episodes`).
+            workspace: ``raw`` (ws_rgb as recorded) or a layer name (``manual_dim``, ``manual_bbox``) whose
+                ``manual_rgb`` becomes the trainer's ``ws_rgb``.
+            goal: add ``goal_rgb``: ``True`` / ``"rendered"`` the rendered after-state (needs a ``manual_*``
+                layer, the first one present when ``workspace`` is raw); ``"real"`` the episode's last workspace
+                frame; ``"mix"`` rendered for even, real for odd episode numbers (GI-DP's training mix).
+            success_only: drop failed demonstrations.
+        """
+        from brickcraft.skills.diffusion.dataset import EpisodeDataset
+
+        layer = None if workspace == "raw" else workspace
+        if layer is not None and layer not in self.layers():
+            raise StoreError(f"{self.root}: no layer {layer!r} (have {self.layers() or 'none'}); run "
+                             f"recipes/augment.yaml or use workspace='raw'")
+        mode = {True: "rendered", False: ""}.get(goal, goal) if isinstance(goal, bool) else str(goal)
+        if mode not in ("", "rendered", "real", "mix"):
+            raise StoreError(f"as_training_dataset: goal={goal!r}; use False, True/'rendered', 'real' or 'mix'")
+        goal_layer = layer or next((x for x in self.layers() if x.startswith("manual_")), None)
+        if mode in ("rendered", "mix") and goal_layer is None:
+            raise StoreError(f"{self.root}: goal images need an augmented layer (run recipes/augment.yaml)")
+        refs = self.episodes(skill, split, True if success_only else None, layer=layer)
+        if mode in ("rendered", "mix"):
+            with_goal = self.entries(goal_layer)
+            refs = [r for r in refs if r.episode in with_goal]
+        if not refs:
+            raise StoreError(f"{self.root}: no episodes match skill={skill!r} split={split!r} "
+                             f"success_only={success_only} layer={layer!r}")
+        eps = []
+        for r in refs:
+            a = r.load(("ws_rgb", "wrist_rgb", "proprio", "action", "tau"))
+            if layer is not None:
+                a["ws_rgb_raw"] = a["ws_rgb"]
+                a["ws_rgb"] = r.load((), [layer])["manual_rgb"]
+            if mode == "real" or (mode == "mix" and r.episode % 2 == 1):
+                a["goal_rgb"] = a["ws_rgb_raw"][-1] if "ws_rgb_raw" in a else a["ws_rgb"][-1]
+            elif mode:
+                a["goal_rgb"] = r.load((), [goal_layer])["goal_rgb"]
+            a.pop("ws_rgb_raw", None)
+            eps.append(a)
+        return EpisodeDataset(eps)

@@ -1,0 +1,16 @@
+# Scripted-expert demonstrations on the evaluation set's seen structures (brickcraft.data.collect).
+_stage_: collect.demos
+out: outputs/demos
+eval_dir: designs/eval
+split: seen
+skills: [stack, stack_offset, beside]
+episodes_per_skill: 230     # spread evenly over the 8 seen structures of each skill (the paper: 692 for three)
+seed: 0
+image_size: 96              # workspace and wrist cameras, pixels
+randomize: true             # placement, camera jitter, light, distractors, feeder noise
+max_cycles: 200
+noise_xy_mm: 2.0            # expert waypoint noise (free-space waypoints); larger values lose the brick (docs/data.md)
+noise_z_mm: 0.0
+noise_yaw_deg: 2.0
+align_noise_mm: 0.3         # on the aligned/press waypoints (keep < the 3 mm capture tolerance)
+masks: true                 # ground-truth masks from the segmentation buffer

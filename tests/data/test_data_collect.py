@@ -1,0 +1,94 @@
+"""A tiny real collection (one scripted demonstration) through the recipes, then resume and augmentation."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from brickcraft.data.collect import DemoSettings, plan_demo_jobs, record_demo, seen_cases, split_count
+from brickcraft.data.store import EpisodeStore
+from brickcraft.engine import run_recipe
+
+RECIPES = Path(__file__).resolve().parents[2] / "recipes"
+EVAL = Path(__file__).resolve().parents[2] / "designs" / "eval"
+
+
+def _collect(tmp: Path, run: str):
+    return run_recipe(RECIPES / "collect_demos.yaml",
+                      ["episodes_per_skill=1", "collect.skills=[stack_offset]", f"collect.eval_dir={EVAL}",
+                       f"out={tmp / 'ds'}", "executor=serial", f"hydra.run.dir={tmp / run}"])[0]
+
+
+@pytest.fixture(scope="module")
+def collected(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("collect")
+    return tmp, _collect(tmp, "run1")
+
+
+def test_split_count_and_plan_are_stable():
+    assert split_count(230, 8) == [29] * 6 + [28] * 2 and sum(split_count(7, 3)) == 7
+    cases = [c for c, _ in seen_cases(EVAL, ["beside"])]
+    a = plan_demo_jobs(cases, 3, seed=4, store="x")
+    b = plan_demo_jobs(cases, 5, seed=4, store="x")
+    # more repetitions per case do not renumber or reseed the first ones
+    assert {(j.episode, j.seed) for j in a} <= {(j.episode, j.seed) for j in b}
+    assert len({j.seed for j in b}) == len(b)
+
+
+def test_recorded_episode_fields(collected):
+    tmp, result = collected
+    store = EpisodeStore(tmp / "ds")
+    refs = store.episodes()
+    assert len(refs) == 1 and result.metrics["demos/new"] == 1
+    e = refs[0].info
+    assert e["skill"] == "stack_offset" and e["split"] == "seen" and e["tau"][:4] == [1, 0, 1, 0]
+    a = refs[0].load()
+    t = a["action"].shape[0]
+    assert t == e["steps"] > 10
+    assert a["ws_rgb"].shape == (t, 96, 96, 3) and a["wrist_rgb"].shape == (t, 96, 96, 3)
+    assert np.array_equal(a["ee_pos_m"], a["proprio"][:, :3]) and a["wrist_force_n"].shape == (t, 3)
+    for k in ("mask_ref", "mask_str", "mask_grip", "mask_tgt"):
+        assert a[k].dtype == bool and a[k].shape == (t, 96, 96) and a[k][0].any(), k
+    assert not (a["mask_ref"] & ~a["mask_str"]).any()
+    assert not (a["mask_tgt"] & a["mask_str"]).any()
+    # the commanded gripper closes then opens (release at the end); the arm moves
+    assert a["action"][0, 4] == 1.0 and a["action"][-1, 4] == 0.0
+    assert np.ptp(a["ee_pos_m"][:, 2]) > 0.01
+
+
+def test_resume_skips_done_and_same_seed_same_data(collected, tmp_path):
+    tmp, _ = collected
+    store = EpisodeStore(tmp / "ds")
+    before = store.digest()
+    again = _collect(tmp, "run2")
+    assert again.metrics["demos/new"] == 0 and again.metrics["collect/already_done"] == 1
+    assert EpisodeStore(tmp / "ds").digest() == before
+    # recording the same job into a fresh store gives the same arrays
+    job = plan_demo_jobs([seen_cases(EVAL, ["stack_offset"])[0][0]], 1, 0, tmp_path / "other", DemoSettings())[0]
+    e2 = record_demo(job)
+    a1 = store.episodes()[0].load(["action", "ws_rgb"])
+    a2 = EpisodeStore(tmp_path / "other").episodes()[0].load(["action", "ws_rgb"])
+    assert e2["seed"] == store.episodes()[0].info["seed"]
+    assert np.array_equal(a1["action"], a2["action"]) and np.array_equal(a1["ws_rgb"], a2["ws_rgb"])
+
+
+def test_augment_recipe_writes_manual_layer(collected):
+    tmp, _ = collected
+    r = run_recipe(RECIPES / "augment.yaml", [f"store={tmp / 'ds'}", "executor=serial", "segmenter=color",
+                                              f"hydra.run.dir={tmp / 'aug'}"])[0]
+    assert r.metrics["augment/episodes"] == 1
+    store = EpisodeStore(tmp / "ds")
+    assert store.layers() == ["manual_dim"]
+    a = store.episodes()[0].load(layers=["manual_dim"])
+    assert a["manual_rgb"].shape == a["ws_rgb"].shape and a["goal_rgb"].shape == (96, 96, 3)
+    # dimming never brightens and darkens much of the frame
+    assert (a["manual_rgb"].astype(int) <= a["ws_rgb"].astype(int) + 1).all()
+    assert a["manual_rgb"].mean() < 0.8 * a["ws_rgb"].mean()
+    ds = store.as_training_dataset(workspace="manual_dim", goal=True)
+    assert len(ds) == 1 and np.array_equal(ds.episodes[0]["ws_rgb"], a["manual_rgb"])
+    # oracle masks: the estimated reference equals the recorded one
+    r2 = run_recipe(RECIPES / "augment.yaml", [f"store={tmp / 'ds'}", "executor=serial", "segmenter=oracle",
+                                               "overlay=bbox", f"hydra.run.dir={tmp / 'aug2'}"])[0]
+    assert r2.metrics["augment/ref_iou_mean"] == 1.0 and store.layers() == ["manual_bbox", "manual_dim"]

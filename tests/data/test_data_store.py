@@ -1,0 +1,193 @@
+"""Episode store: round trip, atomicity, resume after a kill, filters, dataset adapter, digest."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from brickcraft.data.store import EpisodeStore, StoreError
+
+from data_helpers import info, synthetic_episode
+
+
+def test_round_trip_arrays_and_metadata(store):
+    ep = synthetic_episode(7, seed=3)
+    entry = store.write_episode(12, ep, info("beside", "seen", True, seed=3))
+    assert (store.root / "episodes" / "000012.npz").exists()
+    assert entry["steps"] == 7 and entry["tau"] == ep["tau"].tolist()
+    again = EpisodeStore(store.root)
+    refs = again.episodes()
+    assert [r.episode for r in refs] == [12]
+    loaded = refs[0].load()
+    assert set(loaded) == set(ep)
+    for k, v in ep.items():
+        assert loaded[k].dtype == v.dtype and np.array_equal(loaded[k], v), k
+    assert refs[0].info["skill"] == "beside" and refs[0].info["seed"] == 3
+    assert refs[0].load(["action"]).keys() == {"action"}
+    meta = json.loads((store.root / "meta.json").read_text())
+    assert meta["fps"] == 10 and meta["fields"]["ws_rgb"]["shape"] == [8, 8, 3]
+    assert meta["fields"]["wrist_force_n"]["unit"] == "N"
+
+
+def test_wrong_shapes_and_fields_are_refused(store):
+    ep = synthetic_episode(4)
+    bad = dict(ep, ws_rgb=ep["ws_rgb"][:, :4])
+    with pytest.raises(StoreError, match="ws_rgb must be uint8"):
+        store.write_episode(0, bad, info())
+    with pytest.raises(StoreError, match="steps"):
+        store.write_episode(0, dict(ep, action=ep["action"][:3]), info())
+    with pytest.raises(StoreError, match="unknown field"):
+        store.write_episode(0, dict(ep, speed=np.zeros(4)), info())
+    with pytest.raises(StoreError, match="missing"):
+        store.write_episode(0, {k: v for k, v in ep.items() if k != "tau"}, info())
+    assert len(store) == 0 and not list((store.root / "episodes").iterdir())
+
+
+def test_reopen_with_other_image_size_is_refused(store):
+    with pytest.raises(StoreError, match="image_hw"):
+        EpisodeStore.create(store.root, (16, 16))
+    with pytest.raises(StoreError, match="no episode store"):
+        EpisodeStore(store.root / "nowhere")
+
+
+def test_npz_without_index_line_is_not_done_and_is_redone(store):
+    """A writer killed between the npz and its index line: the orphan is ignored, then overwritten."""
+    ep = synthetic_episode(5, seed=1)
+    store.write_episode(0, synthetic_episode(3), info())
+    # simulate the kill: the npz of episode 1 is in place, no index line
+    np.savez_compressed(store.episode_path(1), **ep)
+    # and a temp file of a dead writer, plus a torn index line
+    dead = store.root / "episodes" / ".000002.npz.tmp-999999999-abcd1234"
+    dead.write_bytes(b"partial")
+    with open(store.root / "index.jsonl", "a") as f:
+        f.write('{"episode": 2, "fi')
+    again = EpisodeStore(store.root)
+    assert not again.has(1) and again.has(0) and [r.episode for r in again.episodes()] == [0]
+    assert [p.name for p in again.orphans()] == ["000001.npz"]
+    assert dead in again.clean_temp() and not dead.exists()
+    again.write_episode(1, ep, info(seed=1))
+    assert again.has(1) and again.orphans() == []
+    assert np.array_equal(again.episodes()[1].load(["action"])["action"], ep["action"])
+
+
+def test_replaced_npz_is_not_trusted(store):
+    """An index line whose npz was replaced by different content (size differs) is not trusted."""
+    store.write_episode(0, synthetic_episode(3), info())
+    store.write_episode(1, synthetic_episode(3, seed=1), info())
+    assert store.verify() == []
+    np.savez_compressed(store.episode_path(0), **synthetic_episode(9))
+    assert not EpisodeStore(store.root).has(0)
+    # same size, other bytes: still listed as done, but verify() finds it
+    p = store.episode_path(1)
+    raw = bytearray(p.read_bytes())
+    raw[-30] ^= 0xFF
+    p.write_bytes(bytes(raw))
+    assert store.has(1) and store.verify() == [1]
+
+
+def test_killed_writer_leaves_nothing_trusted(tmp_path):
+    """SIGKILL a process in the middle of writing episodes: every trusted episode loads, nothing half-done."""
+    root = tmp_path / "ds"
+    EpisodeStore.create(root, (32, 32))
+    code = (
+        "import sys, numpy as np\n"
+        "sys.path.insert(0, %r)\n"
+        "from data_helpers import synthetic_episode, info\n"
+        "from brickcraft.data.store import EpisodeStore\n"
+        "s = EpisodeStore(%r)\n"
+        "for i in range(1000):\n"
+        "    s.write_episode(i, synthetic_episode(20, 32, i), info(seed=i))\n"
+        "    print(i, flush=True)\n"
+    ) % (os.path.dirname(__file__), str(root))
+    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    # wait for a few episodes, then kill mid-stream
+    for _ in range(3):
+        proc.stdout.readline()
+    proc.kill()
+    proc.wait()
+    store = EpisodeStore(root)
+    done = store.episodes()
+    assert len(done) >= 3
+    for r in done:
+        a = r.load()
+        assert a["action"].shape == (20, 5)
+        assert np.array_equal(a["tau"], synthetic_episode(20, 32, r.episode)["tau"])
+    store.clean_temp()
+    leftovers = [p.name for p in (root / "episodes").iterdir() if ".tmp-" in p.name]
+    assert leftovers == []
+
+
+def test_filters(store):
+    rows = [("stack", "seen", True), ("stack", "unseen", True), ("beside", "seen", False), ("beside", "seen", True),
+            ("stack_offset", "seen", True)]
+    for i, (sk, sp, ok) in enumerate(rows):
+        store.write_episode(i, synthetic_episode(2, seed=i), info(sk, sp, ok, i))
+    eps = lambda **kw: [r.episode for r in store.episodes(**kw)]  # noqa: E731
+    assert eps() == [0, 1, 2, 3, 4]
+    assert eps(skill="stack") == [0, 1]
+    assert eps(split="seen") == [0, 2, 3, 4]
+    assert eps(skill=["beside", "stack_offset"], success=True) == [3, 4]
+    assert eps(success=False) == [2]
+
+
+def test_training_dataset_adapter(store):
+    from brickcraft.skills.diffusion.dataset import EpisodeDataset, SequenceSampler
+
+    for i in range(3):
+        store.write_episode(i, synthetic_episode(4 + i, seed=i), info(success=i != 1, seed=i))
+    with pytest.raises(StoreError, match="no layer"):
+        store.as_training_dataset()
+    ds = store.as_training_dataset(workspace="raw")
+    assert isinstance(ds, EpisodeDataset) and len(ds) == 2 and ds.num_steps == 4 + 6
+    ep = ds.episodes[1]
+    assert ep["ws_rgb"].shape == (6, 8, 8, 3) and ep["proprio"].shape == (6, 11) and ep["action"].shape == (6, 5)
+    assert ep["tau"].shape == (6,)
+    # a manual layer replaces the workspace frames; goal images come from it
+    for i in (0, 2):
+        t = 4 + i
+        manual = np.full((t, 8, 8, 3), 7 + i, np.uint8)
+        store.write_layer(i, "manual_dim", {"manual_rgb": manual, "goal_rgb": np.full((8, 8, 3), 9, np.uint8),
+                                            "grounded": np.array(True)})
+    ds2 = store.as_training_dataset(workspace="manual_dim", goal=True)
+    assert len(ds2) == 2 and (ds2.episodes[1]["ws_rgb"] == 9).all() and ds2.has_goal
+    real = store.as_training_dataset(workspace="manual_dim", goal="real")
+    assert np.array_equal(real.episodes[1]["goal_rgb"], store.episodes()[2].load(["ws_rgb"])["ws_rgb"][-1])
+    with pytest.raises(StoreError, match="goal"):
+        store.as_training_dataset(workspace="raw", goal="painted")
+    batch = SequenceSampler(ds2, 2, 16).batch([0, 5])
+    assert batch["ws_rgb"].shape == (2, 2, 8, 8, 3) and batch["action"].shape == (2, 16, 5)
+    with pytest.raises(StoreError, match="steps"):
+        store.write_layer(0, "manual_bbox", {"manual_rgb": np.zeros((3, 8, 8, 3), np.uint8)})
+
+
+def test_digest_tracks_content(store):
+    d0 = store.digest()
+    store.write_episode(0, synthetic_episode(3), info())
+    d1 = store.digest()
+    assert d1 != d0 and EpisodeStore(store.root).digest() == d1
+    store.write_episode(0, synthetic_episode(3, seed=5), info(seed=5))
+    assert store.digest() not in (d0, d1)
+    from brickcraft.engine.digest import digest
+
+    assert digest(store) == digest(EpisodeStore(store.root))
+
+
+
+def test_open_store_stage_is_cached_on_content(store):
+    from brickcraft.engine import Pipeline
+
+    store.write_episode(0, synthetic_episode(3), info())
+    p = Pipeline({"open": {"stage": "data.store", "config": {"path": str(store.root)}}})
+    cache = store.root.parent / "cache"
+    r1 = p.run(seed=0, run_dir=store.root.parent / "r1", cache_dir=cache)
+    r2 = p.run(seed=0, run_dir=store.root.parent / "r2", cache_dir=cache)
+    assert r1["open.store"].digest() == r2["open.store"].digest()
+    assert r2.metrics["cache/hits"] == 1
+    store.write_episode(1, synthetic_episode(3, seed=1), info(seed=1))
+    r3 = p.run(seed=0, run_dir=store.root.parent / "r3", cache_dir=cache)
+    assert r3.metrics["cache/hits"] == 0 and len(r3["open.store"]) == 2
