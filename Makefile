@@ -18,7 +18,7 @@ test: $(STAMP)
 	$(BIN)/python -m pytest
 
 run: $(STAMP)
-	$(BIN)/brickcraft run recipes/hello.yaml
+	$(BIN)/brickcraft run recipes/castle.yaml
 
 bench: $(STAMP)
 	$(BIN)/brickcraft run recipes/bench_planner.yaml
