@@ -1,0 +1,200 @@
+"""Visual pre- and post-conditions of a plan step, and the ground-truth (oracle) check.
+
+Pre-condition: the observed structure is the rendered expected state: after ECC alignment, the IoU of the
+warped rendered structure mask with the observed one (gripper and held brick left out) reaches ``pre_iou``.
+
+Post-condition: after the skill, the observation matches the rendered assembled state. The after-render is
+warped with the step's grounding warp (the camera and the structure did not move), then two IoUs must pass:
+the whole structure (``post_iou``) and the added brick's region (``added_iou``: expected target pixels vs.
+observed structure pixels that the structure did not cover before), which is what tells a brick placed one
+stud off from a right one.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Mapping
+
+import cv2
+import numpy as np
+
+from brickcraft.bricks.model import Structure
+from brickcraft.perception.alignment import AlignConfig, align_reference, warp_mask
+from brickcraft.perception.types import Condition, EntityMasks, Grounding, VisualReference, iou
+
+
+@dataclass
+class VerifyConfig:
+    """Thresholds of the visual checks.
+
+    Attributes:
+        pre_iou: pre-condition: aligned structure IoU at least this.
+        post_iou: post-condition: whole-structure IoU at least this.
+        added_iou: post-condition: added-brick region IoU at least this.
+        cover_min: every expected brick (pre) / the target (post) must be covered by the observed structure
+            to this fraction of its visible, unoccluded warped pixels.
+        extra_max_frac: observed structure pixels farther than ``extra_margin_px`` from the expected structure
+            may amount to at most this fraction of a typical brick's visible area.
+        extra_margin_px: tolerance band around the expected structure for the "unexplained pixels" count.
+        min_brick_px: bricks with fewer visible (unoccluded) pixels are not checked one by one.
+        ignore_dilate_px: gripper / held-brick pixels (dilated by this) are left out of every IoU.
+        before_margin_px: the "not covered before" region excludes this margin around the old structure.
+    """
+
+    pre_iou: float = 0.75
+    post_iou: float = 0.75
+    added_iou: float = 0.7
+    cover_min: float = 0.6
+    extra_max_frac: float = 0.5
+    extra_margin_px: int = 2
+    min_brick_px: int = 8
+    ignore_dilate_px: int = 2
+    before_margin_px: int = 1
+
+
+def _dilate(mask: np.ndarray, px: int) -> np.ndarray:
+    if px <= 0 or not mask.any():
+        return mask
+    k = 2 * px + 1
+    return cv2.dilate(mask.astype(np.uint8), np.ones((k, k), np.uint8)) > 0
+
+
+def _coverage(expected: np.ndarray, observed: np.ndarray, valid: np.ndarray, min_px: int) -> float | None:
+    e = expected & valid
+    n = int(np.count_nonzero(e))
+    if n < min_px:
+        return None
+    return float(np.count_nonzero(e & observed)) / n
+
+
+def _brick_px(ref: VisualReference) -> float:
+    sizes = [int(np.count_nonzero(m)) for m in ref.brick_masks.values() if m.any()]
+    if sizes:
+        return float(np.median(sizes))
+    return float(max(1, np.count_nonzero(ref.mask_str)))
+
+
+def _extra_px(expected: np.ndarray, observed: np.ndarray, valid: np.ndarray, margin: int) -> int:
+    return int(np.count_nonzero(observed & valid & ~_dilate(expected, margin)))
+
+
+def check_precondition(ref: VisualReference, observed: EntityMasks, grounding: Grounding | None = None,
+                       cfg: VerifyConfig | None = None, align_cfg: AlignConfig | None = None
+                       ) -> tuple[Condition, Grounding]:
+    """Is the observed structure the expected one? Returns the condition and the grounding it used.
+
+    Checks: ECC grounding succeeded; aligned structure IoU >= ``pre_iou``; every expected brick (visible and
+    unoccluded) is covered >= ``cover_min``; unexplained observed structure pixels <= ``extra_max_frac`` brick.
+    """
+    cfg = cfg or VerifyConfig()
+    if grounding is None:
+        grounding = align_reference(ref.mask_str, ref.mask_ref, observed.structure,
+                                    ignore=observed.gripper | observed.target, cfg=align_cfg)
+    details: dict = {"iou_structure": grounding.score}
+    if not grounding.ok:
+        return Condition(False, grounding.score, f"not grounded: {grounding.reason}", details), grounding
+    shape = observed.shape
+    valid = ~_dilate(observed.gripper | observed.target, cfg.ignore_dilate_px)
+    covers = {}
+    for bid, m in ref.brick_masks.items():
+        c = _coverage(warp_mask(m, grounding.warp, shape), observed.structure, valid, cfg.min_brick_px)
+        if c is not None:
+            covers[bid] = c
+    exp_str = grounding.mask_str if grounding.mask_str is not None else warp_mask(ref.mask_str, grounding.warp,
+                                                                                  shape)
+    extra = _extra_px(exp_str, observed.structure, valid, cfg.extra_margin_px)
+    extra_max = cfg.extra_max_frac * _brick_px(ref)
+    min_cover = min(covers.values()) if covers else 1.0
+    details.update(min_brick_cover=min_cover, extra_px=extra, extra_max_px=extra_max)
+    reasons = []
+    if grounding.score < cfg.pre_iou:
+        reasons.append(f"structure IoU {grounding.score:.2f} < {cfg.pre_iou:.2f}")
+    if min_cover < cfg.cover_min:
+        worst = min(covers, key=covers.get)
+        reasons.append(f"brick {worst} covered {min_cover:.2f} < {cfg.cover_min:.2f}")
+    if extra > extra_max:
+        reasons.append(f"{extra} unexpected structure px > {extra_max:.0f}")
+    return Condition(not reasons, float(min(grounding.score, min_cover)), "; ".join(reasons), details), grounding
+
+
+def check_postcondition(ref: VisualReference, observed: EntityMasks, grounding: Grounding,
+                        cfg: VerifyConfig | None = None) -> Condition:
+    """Does the observation after the skill match the rendered assembled state?
+
+    Checks: whole-structure IoU >= ``post_iou``; added-region IoU >= ``added_iou``; target coverage >=
+    ``cover_min``; unexplained observed structure pixels <= ``extra_max_frac`` of a brick.
+
+    Args:
+        ref: the step's reference (needs ``mask_str_after`` and ``mask_tgt_after``).
+        observed: masks segmented from the image after the skill.
+        grounding: the step's grounding (its warp maps rendered to observed pixels).
+        cfg: thresholds.
+    """
+    cfg = cfg or VerifyConfig()
+    if ref.mask_str_after is None or ref.mask_tgt_after is None:
+        raise ValueError("check_postcondition: the VisualReference has no after-render (render with after=...)")
+    shape = observed.shape
+    w = grounding.warp
+    exp_after = warp_mask(ref.mask_str_after, w, shape)
+    exp_before = warp_mask(ref.mask_str, w, shape)
+    exp_tgt = warp_mask(ref.mask_tgt_after, w, shape)
+    valid = ~_dilate(observed.gripper | observed.target, cfg.ignore_dilate_px)
+    s_all = iou(exp_after, observed.structure, valid)
+    new_region = ~_dilate(exp_before, cfg.before_margin_px)
+    s_add = iou(exp_tgt & new_region, observed.structure & new_region, valid)
+    cov = _coverage(exp_tgt, observed.structure, valid, cfg.min_brick_px)
+    extra = _extra_px(exp_after, observed.structure, valid, cfg.extra_margin_px)
+    extra_max = cfg.extra_max_frac * _brick_px(ref)
+    details = {"iou_structure": s_all, "iou_added": s_add, "target_cover": cov, "extra_px": extra,
+               "extra_max_px": extra_max, "grounded": bool(grounding.ok)}
+    reasons = []
+    if s_all < cfg.post_iou:
+        reasons.append(f"structure IoU {s_all:.2f} < {cfg.post_iou:.2f}")
+    if s_add < cfg.added_iou:
+        reasons.append(f"added-brick IoU {s_add:.2f} < {cfg.added_iou:.2f}")
+    if cov is not None and cov < cfg.cover_min:
+        reasons.append(f"target covered {cov:.2f} < {cfg.cover_min:.2f}")
+    if extra > extra_max:
+        reasons.append(f"{extra} unexpected structure px > {extra_max:.0f}")
+    ok = not reasons
+    if not grounding.ok:  # the fallback warp was used; the IoUs still decide, the reason says so
+        reasons.append(f"step was not grounded ({grounding.reason})")
+    return Condition(ok, float(min(s_all, s_add)), "; ".join(reasons), details)
+
+
+def _same_pose(bt_len: int, bt_wid: int, a: tuple, b: tuple) -> bool:
+    (pa, ra), (pb, rb) = a, b
+    if tuple(pa) != tuple(pb):
+        return False
+    if bt_len == bt_wid:
+        return True
+    return (int(ra) - int(rb)) % 2 == 0
+
+
+def check_oracle(engaged: Mapping[str, tuple], expected: Structure) -> Condition:
+    """Ground truth: every brick of ``expected`` is engaged at its grid pose, and nothing else is.
+
+    Args:
+        engaged: brick id -> (design-frame grid pos, rot) of the bricks locked to the baseplate (the world's
+            ``engaged()``).
+        expected: the structure that should stand.
+    """
+    wrong, missing = [], []
+    for b in expected:
+        got = engaged.get(b.id)
+        if got is None:
+            missing.append(b.id)
+        elif not _same_pose(b.type.length, b.type.width, got, (b.pos, b.rot)):
+            wrong.append(b.id)
+    extra = sorted(set(engaged) - set(expected.ids))
+    n = max(1, len(expected))
+    score = 1.0 - (len(wrong) + len(missing)) / n
+    reasons = []
+    if missing:
+        reasons.append(f"missing {', '.join(missing)}")
+    if wrong:
+        reasons.append(f"misplaced {', '.join(wrong)}")
+    if extra:
+        reasons.append(f"unexpected {', '.join(extra)}")
+    return Condition(not reasons, float(score), "; ".join(reasons),
+                     {"missing": missing, "misplaced": wrong, "extra": extra})

@@ -1,0 +1,2 @@
+# No situated manual: the raw workspace image.
+_stage_: overlay.none

@@ -1,0 +1,12 @@
+# Visual post-condition (mode: post) or pre-condition (mode: pre) from aligned mask IoUs.
+_stage_: verification.visual
+mode: post
+pre_iou: 0.75
+post_iou: 0.75
+added_iou: 0.7
+ignore_dilate_px: 2
+before_margin_px: 1
+cover_min: 0.6
+extra_max_frac: 0.5
+extra_margin_px: 2
+min_brick_px: 8

@@ -1,0 +1,71 @@
+import numpy as np
+import pytest
+
+from brickcraft.perception.scenes import design_structure
+from brickcraft.perception.segmentation import segment_oracle
+from brickcraft.perception.types import iou
+from brickcraft.perception.verification import check_oracle, check_postcondition, check_precondition
+from brickcraft.sim.camera import nominal_workspace_camera
+from brickcraft.sim.geometry import NOMINAL_OFFSET_STUDS
+
+
+def test_reference_render_matches_the_world(scenes, renderer, rng):
+    st = design_structure("castle", 9)
+    vr = renderer.render_step(st, "b5", design_structure("castle", 10))
+    sc = scenes.sample(rng, structure=st, offset_studs=NOMINAL_OFFSET_STUDS, camera=nominal_workspace_camera(),
+                       hand="away")
+    assert iou(vr.mask_str, sc.labels == 1) > 0.95
+    assert iou(vr.mask_ref, sc.seg == sc.body_of["b5"]) > 0.85
+    assert vr.mask_ref.any() and not (vr.mask_ref & ~vr.mask_str).any()
+    assert vr.mask_tgt_after.any() and (vr.mask_str_after.sum() > vr.mask_str.sum())
+
+
+def _observe(scenes, rng, placed, offset, cam):
+    sc = scenes.sample(rng, structure=placed, offset_studs=offset, camera=cam, hand="away")
+    return segment_oracle(sc.seg, sc.body_of.values(), [sc.robot_body], [])
+
+
+@pytest.mark.parametrize("design,n", [("castle", 8), ("pyramid", 4)])
+def test_postcondition_accepts_right_and_rejects_wrong_placement(scenes, renderer, design, n):
+    rng = np.random.default_rng(11)
+    full = design_structure(design)
+    before = full.subset(full.ids[:n])
+    after = full.subset(full.ids[:n + 1])
+    tgt = full.bricks[n]
+    vr = renderer.render_step(before, before.bricks[-1].id, after, tgt.id)
+    offset = (NOMINAL_OFFSET_STUDS[0] + 2, NOMINAL_OFFSET_STUDS[1] - 1)
+    cam = nominal_workspace_camera().jittered(rng, 5.0, 2.0)
+    obs_before = _observe(scenes, rng, before, offset, cam)
+    pre, g = check_precondition(vr, obs_before)
+    assert pre.ok and g.ok, pre.reason
+    right = _observe(scenes, rng, after, offset, cam)
+    assert check_postcondition(vr, right, g).ok
+    for dx in (1, -2):
+        wrong_brick = tgt.moved((tgt.pos[0] + dx, tgt.pos[1], tgt.pos[2]))
+        wrong = _observe(scenes, rng, before.with_brick(wrong_brick), offset, cam)
+        c = check_postcondition(vr, wrong, g)
+        assert not c.ok, (dx, c)
+    missing = check_postcondition(vr, obs_before, g)
+    assert not missing.ok and "added-brick" in missing.reason
+
+
+def test_precondition_rejects_a_different_structure(scenes, renderer):
+    rng = np.random.default_rng(3)
+    vr = renderer.render_step(design_structure("castle", 8), "b0")
+    other = design_structure("stairs", 4)
+    obs = _observe(scenes, rng, other, NOMINAL_OFFSET_STUDS, nominal_workspace_camera())
+    pre, _ = check_precondition(vr, obs)
+    assert not pre.ok
+
+
+def test_oracle_verification():
+    st = design_structure("pyramid", 3)
+    engaged = {b.id: (b.pos, b.rot) for b in st}
+    assert check_oracle(engaged, st).ok
+    engaged["b1"] = ((3, 0, 0), 0)
+    c = check_oracle(engaged, st)
+    assert not c.ok and "misplaced b1" in c.reason
+    c = check_oracle({"b0": ((0, 0, 0), 1)}, st.subset(["b0"]))
+    assert c.ok  # a 2x2 turned a quarter is the same placement
+    c = check_oracle({}, st)
+    assert not c.ok and "missing" in c.reason

@@ -1,0 +1,66 @@
+import numpy as np
+import pytest
+
+from brickcraft.perception.scenes import SceneConfig, design_structure
+from brickcraft.perception.segmentation import decode_seg, per_class_iou, segment_color, segment_oracle
+from brickcraft.perception.unet_config import DEFAULT_CHECKPOINT
+
+
+def test_decode_seg_handles_link_encoded_and_plain_buffers():
+    seg = np.array([[-1, 5, 5 + (3 << 24)]], dtype=np.int32)
+    obj, link = decode_seg(seg)
+    assert obj.tolist() == [[-1, 5, 5]]
+    assert link.tolist() == [[-2, -1, 2]]
+    m = segment_oracle(seg, structure_ids=[], gripper_ids=[(5, 2)], target_ids=[])
+    assert m.gripper.tolist() == [[False, False, True]]
+
+
+def test_oracle_matches_scene_labels(scenes, rng):
+    sc = scenes.sample(rng, hand="held")
+    m = segment_oracle(sc.seg, sc.body_of.values(), [sc.robot_body], [sc.target_body])
+    assert np.array_equal(m.to_labels(), sc.labels)
+    assert m.target.any() and m.structure.any()
+
+
+def test_color_segments_a_plain_structure(scenes, rng):
+    """World colours, no hand, no loose bricks: the structure blob is found."""
+    st = design_structure("castle", 8, "yellow")
+    old = scenes.cfg
+    scenes.cfg = SceneConfig(recolor_prob=0.0, light_jitter=False, feeder_prob=0.0, distractor_prob=0.0)
+    try:
+        sc = scenes.sample(rng, structure=st, hand="away")
+    finally:
+        scenes.cfg = old
+    m = segment_color(sc.rgb)
+    assert per_class_iou(m, sc.labels)["structure"] >= 0.85
+    assert not m.target.any()
+
+
+@pytest.mark.skipif(not DEFAULT_CHECKPOINT.exists(), reason="no committed U-Net checkpoint")
+def test_unet_per_class_iou_on_held_out_scenes():
+    from brickcraft.perception.scenes import generate_dataset
+    from brickcraft.perception.unet import UNetSegmenter, evaluate_iou
+
+    x, y = generate_dataset(20, seed=424242)  # a seed never used for training
+    seg = UNetSegmenter()
+    m = evaluate_iou(seg.predict_labels, x, y)
+    assert m["iou_structure"] >= 0.9, m
+    assert m["iou_gripper"] >= 0.9, m
+    assert m["iou_target"] >= 0.7, m
+
+
+def test_unet_forward_shapes_and_checkpoint_roundtrip(tmp_path):
+    import torch
+
+    from brickcraft.perception.unet import UNet, UNetSegmenter, load_checkpoint, save_checkpoint
+
+    net = UNet((4, 8))
+    x = torch.rand(2, 3, 32, 32)
+    assert net(x).shape == (2, 4, 32, 32)
+    p = tmp_path / "w.pt"
+    save_checkpoint(net.eval(), p, {"note": 1})
+    net2, meta = load_checkpoint(p)
+    assert meta == {"note": 1}
+    assert torch.allclose(net2(x), net(x), atol=2e-2)  # fp16 storage
+    masks = UNetSegmenter(p)(np.zeros((32, 32, 3), np.uint8))
+    assert masks.shape == (32, 32)
