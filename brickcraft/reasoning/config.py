@@ -39,6 +39,14 @@ class PlannerConfig:
         finger_width_m: finger size across the grasp axis (horizontal), m.
         finger_depth_m: how far below the brick's top the fingertips reach, m.
         clearance_m: height above the brick's top the swept volume extends to, m.
+        hand: include the hand (palm) body in the operability swept volume.
+        hand_half_along_m: half size of the hand along the grasp axis (the fingers' travel), m.
+        hand_half_across_m: half size of the hand across the grasp axis (horizontal), m.
+        hand_above_grasp_m: height of the hand's lowest point above the grasp point, m.
+        grasp_below_top_m: depth of the grasp point below the brick's top face, m.
+        The hand defaults are the simulator's default robot ``panda_long`` (brickcraft/sim/robot.py: the Panda
+        hand, about +-32 mm x +-104 mm, with 40 mm finger extensions, so its underside is 79 mm above the grasp
+        point; the pick grasps 4 mm above the body centre, 5.6 mm below a Duplo brick's top), with a few mm margin.
         duplo_clutch_n, system_clutch_n: clutch capacity per stud, N.
         bend_k: per-joint bending allowance in clutch * pitch units.
         max_states: search budget (sub-states expanded) before giving up.
@@ -61,6 +69,11 @@ class PlannerConfig:
     finger_width_m: float = 0.016
     finger_depth_m: float = 0.012
     clearance_m: float = 0.08
+    hand: bool = True
+    hand_half_along_m: float = 0.106
+    hand_half_across_m: float = 0.036
+    hand_above_grasp_m: float = 0.075
+    grasp_below_top_m: float = 0.0056
     duplo_clutch_n: float = 1.0
     system_clutch_n: float = 100e-3 * G
     bend_k: float = 5.0

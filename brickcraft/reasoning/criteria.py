@@ -64,7 +64,9 @@ def visible_fraction(boxes: np.ndarray, i: int, occluders: np.ndarray, eye: np.n
 
 
 def swept_boxes(box: np.ndarray, config: PlannerConfig) -> np.ndarray:
-    """float[3, 2, 3]: the brick's vertical swept volume and the two fingers', up to the clearance height."""
+    """float[K, 2, 3]: the vertical swept volumes, up to the clearance height, of the brick, the two fingers
+    and (with ``config.hand``, K = 4) the hand's palm box, which starts ``hand_above_grasp_m`` above the grasp
+    point and rises with the hand by ``clearance_m``."""
     top = box[1, 2] + config.clearance_m
     body = np.array([[box[0, 0], box[0, 1], box[0, 2]], [box[1, 0], box[1, 1], top]])
     ax = 1 if config.grasp_axis == "y" else 0
@@ -80,6 +82,14 @@ def swept_boxes(box: np.ndarray, config: PlannerConfig) -> np.ndarray:
         f[0, other], f[1, other] = centre - config.finger_width_m / 2, centre + config.finger_width_m / 2
         f[0, 2], f[1, 2] = box[1, 2] - config.finger_depth_m, top
         fingers.append(f)
+    if config.hand:
+        palm = np.zeros((2, 3))
+        mid = (box[0] + box[1]) / 2
+        palm[0, ax], palm[1, ax] = mid[ax] - config.hand_half_along_m, mid[ax] + config.hand_half_along_m
+        palm[0, other], palm[1, other] = mid[other] - config.hand_half_across_m, mid[other] + config.hand_half_across_m
+        palm[0, 2] = box[1, 2] - config.grasp_below_top_m + config.hand_above_grasp_m
+        palm[1, 2] = max(top, palm[0, 2]) + config.clearance_m
+        fingers.append(palm)
     return np.stack([body, *fingers])
 
 
@@ -88,7 +98,7 @@ def operability_blockers(boxes: np.ndarray, i: int, others: np.ndarray, config: 
     occ = others[others != i]
     if len(occ) == 0:
         return occ
-    sw = swept_boxes(boxes[i], config)  # [3, 2, 3]
+    sw = swept_boxes(boxes[i], config)  # [K, 2, 3]
     ob = boxes[occ]  # [K, 2, 3]
     inter = (np.minimum(sw[:, None, 1, :], ob[None, :, 1, :]) - np.maximum(sw[:, None, 0, :], ob[None, :, 0, :]))
     hit = (inter > _EPS).all(axis=2).any(axis=0)

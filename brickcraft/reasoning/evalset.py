@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 import yaml
@@ -62,9 +62,17 @@ class EvalCase:
                                     "color": t.color}}}
 
 
-def _next_ok(s: Structure, ref: Brick, tgt: Brick, cfg: PlannerConfig, skills) -> bool:
+#: ``press_check(after, target_id) -> bool``: does ``after`` take the insertion press on the target? The
+#: simulator supplies one (:class:`brickcraft.sim.press.PressChecker`); reasoning does not depend on the sim.
+PressCheck = Callable[[Structure, str], bool]
+
+
+def _next_ok(s: Structure, ref: Brick, tgt: Brick, cfg: PlannerConfig, skills,
+             press_check: PressCheck | None = None) -> bool:
     eye, _ = camera_world(s.with_brick(tgt), cfg)
-    return placement_ok(s, ref, tgt, cfg, skills, eye)
+    if not placement_ok(s, ref, tgt, cfg, skills, eye):
+        return False
+    return press_check is None or bool(press_check(s.with_brick(tgt), tgt.id))
 
 
 def _random_row(rng: np.random.Generator, n: int, cfg: PlannerConfig, skills) -> Structure | None:
@@ -92,8 +100,14 @@ def _key(s: Structure) -> tuple:
     return tuple(sorted((b.type.name, b.pos[0] - x0, b.pos[1], b.pos[2], b.rot) for b in s.bricks))
 
 
-def make_eval_set(seed: int = 0, per_split: int = 8, config: PlannerConfig | None = None) -> list[EvalCase]:
-    """Generate the cases: for each skill, ``per_split`` seen and ``per_split`` unseen distinct structures."""
+def make_eval_set(seed: int = 0, per_split: int = 8, config: PlannerConfig | None = None,
+                  press_check: PressCheck | None = None) -> list[EvalCase]:
+    """Generate the cases: for each skill, ``per_split`` seen and ``per_split`` unseen distinct structures.
+
+    The next step must be valid under all four criteria of ``config`` (default :class:`PlannerConfig`:
+    operability includes the default robot's hand) and, with ``press_check``, the structure must take the
+    insertion press on the target.
+    """
     cfg = config or PlannerConfig()
     skills = get_skill_set("paper")
     rng = np.random.default_rng(seed)
@@ -116,7 +130,7 @@ def make_eval_set(seed: int = 0, per_split: int = 8, config: PlannerConfig | Non
                     tau = Tau(*vec, ref.type.shape, "2x2")
                     pos, rot = tau.apply(ref)
                     tgt = Brick(f"b{len(s) + 1}", t22, pos, rot, _COLORS[len(s) % len(_COLORS)])
-                    if _next_ok(s, ref, tgt, cfg, skills):
+                    if _next_ok(s, ref, tgt, cfg, skills, press_check):
                         options.append((ref, tgt, tau))
                 if not options:
                     continue
@@ -130,11 +144,12 @@ def make_eval_set(seed: int = 0, per_split: int = 8, config: PlannerConfig | Non
     return out
 
 
-def write_eval_set(cases: list[EvalCase], out_dir: Path, seed: int) -> list[Path]:
-    """Write one design YAML per case (with a ``meta`` block) and ``index.yaml``."""
+def write_eval_set(cases: list[EvalCase], out_dir: Path, seed: int, extra: dict | None = None) -> list[Path]:
+    """Write one design YAML per case (with a ``meta`` block) and ``index.yaml`` (seed, generator, ``extra``
+    settings such as the press check, the cases)."""
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = []
-    index = {"seed": seed, "generator": "scripts/make_eval_set.py", "cases": []}
+    index = {"seed": seed, "generator": "scripts/make_eval_set.py", **(extra or {}), "cases": []}
     for c in cases:
         text = design_yaml(c.structure) + yaml.safe_dump({"meta": c.meta()}, default_flow_style=None, sort_keys=False)
         p = out_dir / f"{c.name}.yaml"

@@ -101,7 +101,8 @@ def _joints(structure: Structure) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def analyze_stability(structure: Structure, models: Mapping[str, ContactModel] | None = None,
-                      g: float = G, tol: float = 1e-6, verdict_only: bool = False) -> StabilityResult:
+                      g: float = G, tol: float = 1e-6, verdict_only: bool = False,
+                      press_n: Mapping[str, float] | None = None) -> StabilityResult:
     """Solve the stability LP for ``structure``.
 
     Args:
@@ -112,6 +113,8 @@ def analyze_stability(structure: Structure, models: Mapping[str, ContactModel] |
         verdict_only: solve only "is there an equilibrium with every utilization <= 1" (the capacities become
             variable bounds, no objective): the same verdict, faster; ``max_utilization`` is then 1.0 or inf
             and ``stress`` is empty.
+        press_n: extra downward forces, N, at the centre of named bricks (e.g. a robot's insertion press on
+            the brick it just placed).
     """
     t0 = time.perf_counter()
     models = dict(CONTACT_MODELS if models is None else models)
@@ -170,6 +173,8 @@ def analyze_stability(structure: Structure, models: Mapping[str, ContactModel] |
     a_eq = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(3 * n, nv))
     b_eq = np.zeros(3 * n)
     b_eq[0::3] = mass * g
+    for bid, f in (press_n or {}).items():
+        b_eq[3 * structure.ids.index(bid)] += float(f)
 
     if verdict_only:
         return _feasible(structure, a_eq, b_eq, ns, nj, t_j[jof], k_j, tol, t0)

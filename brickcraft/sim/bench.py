@@ -1,24 +1,31 @@
-"""Simulator speed benchmark: control cycles per second with both cameras vs rendering alone vs physics alone.
+"""Simulator speed benchmark: control cycles per second with both cameras vs rendering alone vs physics alone,
+for the stock (``full``) and the light (``low``) visual detail side by side in one run.
 
-    python -m brickcraft.sim.bench [--size 96] [--workers 1 2] [--design designs/pyramid.yaml]
+    python -m brickcraft.sim.bench [--size 96] [--repeats 3] [--workers 1 2] [--design designs/pyramid.yaml]
 
 Each measurement runs the scripted expert on a design (pick -> place per step) in a seeded trial world:
   * ``both_cameras``: every control cycle also renders the workspace and wrist views (a visuomotor policy's load);
   * ``physics_only``: the same episode, no rendering;
-  * ``render_only``: the render calls of the ``both_cameras`` run, timed inside that same run.
-Real-time factor = simulated seconds / wall seconds (10 control cycles = 1 simulated second).
-With ``--workers N`` the episode runs in N processes at once and the aggregate rate is reported.
+  * ``render``: the render calls of the ``both_cameras`` run, timed one by one inside that same run.
+Real-time factor = simulated seconds / wall seconds (10 control cycles = 1 simulated second). Each figure is the
+median over ``--repeats`` episodes (variants interleaved, so machine load hits them alike); CPU seconds
+(``time.process_time``) are reported next to wall seconds. With ``--workers N`` N episodes run in N processes at
+once (light detail) and the aggregate rate is reported.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import time
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import replace
+from statistics import median
 
 from brickcraft.sim.world import WorldConfig
+
+VARIANTS = ("full", "low")
 
 
 def _plan(design: str):
@@ -28,41 +35,109 @@ def _plan(design: str):
     return plan_assembly(load_design(design))
 
 
-def run_once(args: tuple[str, int, int, bool]) -> dict:
-    """One episode: (design, image size, seed, render both views every cycle) -> timing dict.
+def run_once(args: tuple) -> dict:
+    """One episode: (design, image size, seed, render both views every cycle[, visual detail]) -> timing dict.
 
-    With rendering, every control cycle (pick and assembly alike) renders the workspace and wrist views; the
-    render calls are timed inside the same run, so the overhead beyond rendering is measured, not estimated.
+    With rendering, every control cycle (pick and assembly alike) renders the workspace and wrist views; each
+    render call is timed (wall and CPU) inside the same run, so the overhead beyond rendering is measured.
     """
     from brickcraft.sim.execute import ExecConfig, execute_plan
     from brickcraft.sim.trial import build_world, make_trial
     from brickcraft.skills.scripted import ScriptedExpert
 
-    design, size, seed, render = args
+    design, size, seed, render = args[:4]
+    detail = args[4] if len(args) > 4 else "low"
     plan = _plan(design)
-    world = build_world(make_trial(plan.structure, seed), replace(WorldConfig(), workspace_size=size, wrist_size=size))
-    timing = {"render_s": 0.0, "frames": 0}
+    cfg = replace(WorldConfig(), workspace_size=size, wrist_size=size, visual_detail=detail)
+    world = build_world(make_trial(plan.structure, seed), cfg)
+    frames_wall: list[float] = []
+    frames_cpu: list[float] = []
     if render:
         step = world.step
 
         def step_and_render(action):
             step(action)
-            t = time.perf_counter()
-            world.render("workspace")
-            world.render("wrist")
-            timing["render_s"] += time.perf_counter() - t
-            timing["frames"] += 2
+            for view in ("workspace", "wrist"):
+                t, c = time.perf_counter(), time.process_time()
+                world.render(view)
+                frames_wall.append(time.perf_counter() - t)
+                frames_cpu.append(time.process_time() - c)
 
         world.step = step_and_render  # the benchmark's camera-consuming loop
     try:
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         ep = execute_plan(world, plan, ScriptedExpert(seed=seed), ExecConfig(), seed)
-        wall = time.perf_counter() - t0
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         cycles = world.t // world.cfg.substeps
-        return {"cycles": cycles, "wall_s": wall, "sim_s": world.t * world.cfg.time_step_s,
-                "render_s": timing["render_s"], "frames": timing["frames"], "completion_rate": ep.completion_rate}
+        return {"cycles": cycles, "wall_s": wall, "cpu_s": cpu, "sim_s": world.t * world.cfg.time_step_s,
+                "render_s": sum(frames_wall), "render_cpu_s": sum(frames_cpu), "frames": len(frames_wall),
+                "frame_ms_median": median(frames_wall) * 1000 if frames_wall else 0.0,
+                "frame_cpu_ms_median": median(frames_cpu) * 1000 if frames_cpu else 0.0,
+                "completion_rate": ep.completion_rate}
     finally:
         world.close()
+
+
+def _summary(runs: list[dict]) -> dict:
+    """Median figures over repeated episodes of one variant."""
+    m = lambda key: median(r[key] for r in runs)  # noqa: E731
+    out = {"cycles_per_s": median(r["cycles"] / r["wall_s"] for r in runs),
+           "realtime_x": median(r["sim_s"] / r["wall_s"] for r in runs),
+           "ms_per_cycle": median(r["wall_s"] / r["cycles"] * 1000 for r in runs),
+           "cpu_ms_per_cycle": median(r["cpu_s"] / r["cycles"] * 1000 for r in runs),
+           "realtime_x_cpu": median(r["sim_s"] / r["cpu_s"] for r in runs),
+           "completion_rate": m("completion_rate")}
+    if runs[0]["frames"]:
+        out.update({"frame_ms": m("frame_ms_median"), "frame_cpu_ms": m("frame_cpu_ms_median"),
+                    "overhead_beyond_rendering": median((r["wall_s"] - r["render_s"]) / r["wall_s"] for r in runs)})
+    return out
+
+
+def benchmark(design: str = "designs/pyramid.yaml", size: int = 96, seed: int = 0, repeats: int = 3,
+              workers: tuple[int, ...] = (1,), variants: tuple[str, ...] = VARIANTS) -> dict:
+    """Run the benchmark; returns ``{variant: {physics_only, both_cameras}, pool_N: ...}`` (medians)."""
+    res: dict = {"design": design, "size": size, "repeats": repeats}
+    raw: dict = {(v, r): [] for v in variants for r in (False, True)}
+    for _ in range(repeats):
+        for v in variants:  # interleaved: load drifts hit every variant alike
+            for r in (False, True):
+                raw[(v, r)].append(run_once((design, size, seed, r, v)))
+    for v in variants:
+        res[v] = {"physics_only": _summary(raw[(v, False)]), "both_cameras": _summary(raw[(v, True)])}
+    for w in workers:
+        if w <= 1:
+            continue
+        t0 = time.perf_counter()
+        with ProcessPoolExecutor(w) as pool:
+            outs = list(pool.map(run_once, [(design, size, seed + i, True, variants[-1]) for i in range(w)]))
+        wall = time.perf_counter() - t0
+        res[f"pool_{w}"] = {"cycles_per_s": sum(o["cycles"] for o in outs) / wall,
+                            "realtime_x": sum(o["sim_s"] for o in outs) / wall, "detail": variants[-1]}
+    return res
+
+
+def table(res: dict) -> str:
+    """Markdown table of a :func:`benchmark` result."""
+    rows = ["| measure | " + " | ".join(f"`{v}` detail" for v in VARIANTS if v in res) + " |",
+            "|---|" + "---|" * sum(v in res for v in VARIANTS)]
+
+    def row(name, fn):
+        rows.append(f"| {name} | " + " | ".join(fn(res[v]) for v in VARIANTS if v in res) + " |")
+
+    row("physics + control only", lambda r: f"{r['physics_only']['cycles_per_s']:.1f} cycles/s "
+                                            f"({r['physics_only']['realtime_x']:.1f}x real time)")
+    row("both cameras every cycle (wall)", lambda r: f"{r['both_cameras']['cycles_per_s']:.1f} cycles/s = "
+                                                     f"**{r['both_cameras']['realtime_x']:.2f}x** real time")
+    row("both cameras every cycle (CPU)", lambda r: f"{r['both_cameras']['cpu_ms_per_cycle']:.1f} ms/cycle = "
+                                                    f"{r['both_cameras']['realtime_x_cpu']:.2f}x real time")
+    row("one frame, median wall / CPU", lambda r: f"{r['both_cameras']['frame_ms']:.1f} / "
+                                                  f"{r['both_cameras']['frame_cpu_ms']:.1f} ms")
+    row("overhead beyond rendering", lambda r: f"{r['both_cameras']['overhead_beyond_rendering'] * 100:.1f} %")
+    for k, v in res.items():
+        if k.startswith("pool_"):
+            rows.append(f"| {k.split('_')[1]} processes, both cameras ({v['detail']}) | "
+                        f"{v['cycles_per_s']:.1f} cycles/s aggregate = {v['realtime_x']:.2f}x real time |")
+    return "\n".join(rows)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -70,34 +145,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--design", default="designs/pyramid.yaml")
     ap.add_argument("--size", type=int, default=96)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--workers", type=int, nargs="*", default=[1])
     ap.add_argument("--json", default=None, help="also write the results here")
     a = ap.parse_args(argv)
-    res: dict = {"design": a.design, "size": a.size}
-    phys = run_once((a.design, a.size, a.seed, False))
-    both = run_once((a.design, a.size, a.seed, True))
-    res["physics_only"] = {"cycles_per_s": phys["cycles"] / phys["wall_s"], "realtime_x": phys["sim_s"] / phys["wall_s"],
-                           "ms_per_cycle": phys["wall_s"] / phys["cycles"] * 1000}
-    res["both_cameras"] = {"cycles_per_s": both["cycles"] / both["wall_s"], "realtime_x": both["sim_s"] / both["wall_s"],
-                           "ms_per_cycle": both["wall_s"] / both["cycles"] * 1000}
-    res["render_only"] = {"ms_per_frame": both["render_s"] / both["frames"] * 1000,
-                          "ms_per_cycle_two_views": both["render_s"] / both["cycles"] * 1000,
-                          "cycles_per_s_bound": both["cycles"] / both["render_s"]}
-    res["overhead_beyond_rendering"] = (both["wall_s"] - both["render_s"]) / both["wall_s"]
-    res["completion_rate"] = both["completion_rate"]
-    for w in a.workers:
-        if w <= 1:
-            continue
-        t0 = time.perf_counter()
-        with ProcessPoolExecutor(w) as pool:
-            outs = list(pool.map(run_once, [(a.design, a.size, a.seed + i, True) for i in range(w)]))
-        wall = time.perf_counter() - t0
-        res[f"pool_{w}"] = {"cycles_per_s": sum(o["cycles"] for o in outs) / wall,
-                            "realtime_x": sum(o["sim_s"] for o in outs) / wall}
+    res = benchmark(a.design, a.size, a.seed, a.repeats, tuple(a.workers))
     print(json.dumps(res, indent=2))
+    print(table(res))
     if a.json:
-        import os
-
         tmp = a.json + ".tmp"
         with open(tmp, "w") as f:
             json.dump(res, f, indent=2)

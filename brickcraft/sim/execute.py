@@ -44,6 +44,9 @@ class EpisodeResult:
     steps: list[StepResult]
     cycles: int
     wall_s: float
+    #: design name (``plan.structure.name``) and trial seed, for per-design aggregation
+    design: str = ""
+    seed: int = 0
 
     def metrics(self) -> dict[str, float]:
         out = {"completion_rate": self.completion_rate, "bricks_placed": self.bricks_placed,
@@ -188,7 +191,7 @@ def execute_plan(world, plan, policy, cfg: ExecConfig | None = None, seed: int =
     all_fail = [f for r in results for f in r.failures]
     return EpisodeResult(best / total if total else 0.0, best, total, sum(r.retries for r in results),
                          failure_counts(all_fail), results, sum(r.cycles for r in results),
-                         time.perf_counter() - t0)
+                         time.perf_counter() - t0, plan.structure.name, int(seed))
 
 
 def hold_in_hand(world, brick, height_m: float = 0.06) -> None:

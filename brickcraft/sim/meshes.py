@@ -32,7 +32,22 @@ def cache_dir() -> Path:
     return d
 
 
-def _studded_box(size_m, studs_xy: tuple[int, int], pitch_m: float, sections: int):
+def _open_stud(radius: float, height: float, sections: int):
+    """A stud without its (never visible) bottom cap: side quads + top fan, centred like trimesh's cylinder."""
+    import trimesh
+
+    a = np.linspace(0.0, 2 * np.pi, sections, endpoint=False)
+    ring = np.stack([radius * np.cos(a), radius * np.sin(a)], axis=1)
+    v = np.concatenate([np.c_[ring, np.full(sections, -height / 2)], np.c_[ring, np.full(sections, height / 2)],
+                        [[0.0, 0.0, height / 2]]])
+    faces = []
+    for k in range(sections):
+        n = (k + 1) % sections
+        faces += [[k, n, sections + n], [k, sections + n, sections + k], [2 * sections, sections + k, sections + n]]
+    return trimesh.Trimesh(v, np.asarray(faces), process=False)
+
+
+def _studded_box(size_m, studs_xy: tuple[int, int], pitch_m: float, sections: int, open_studs: bool = False):
     import trimesh
 
     sx, sy, sz = size_m
@@ -40,7 +55,8 @@ def _studded_box(size_m, studs_xy: tuple[int, int], pitch_m: float, sections: in
     nx, ny = studs_xy
     for i in range(nx):
         for j in range(ny):
-            c = trimesh.creation.cylinder(radius=STUD_DIAMETER_M / 2.0, height=STUD_HEIGHT_M, sections=sections)
+            c = (_open_stud(STUD_DIAMETER_M / 2.0, STUD_HEIGHT_M, sections) if open_studs else
+                 trimesh.creation.cylinder(radius=STUD_DIAMETER_M / 2.0, height=STUD_HEIGHT_M, sections=sections))
             c.apply_translation(((i + 0.5) * pitch_m - sx / 2.0, (j + 0.5) * pitch_m - sy / 2.0,
                                  sz / 2.0 + STUD_HEIGHT_M / 2.0))
             parts.append(c)
@@ -72,6 +88,13 @@ def plate_mesh_path(pitch_m: float, studs=PLATE_STUDS) -> str:
                    lambda: _studded_box(size, studs, pitch_m, 6))
 
 
+def plate_visual_mesh_path(pitch_m: float, studs=PLATE_STUDS) -> str:
+    """OBJ file of the baseplate's light rendering mesh: the same studs without their hidden bottom caps."""
+    size = (studs[0] * pitch_m, studs[1] * pitch_m, PLATE_THICKNESS_M)
+    return _cached(f"plate_{studs[0]}x{studs[1]}_{MESH_VERSION}_open.obj",
+                   lambda: _studded_box(size, studs, pitch_m, 6, open_studs=True))
+
+
 def stud_centres_m(studs_xy: tuple[int, int], pitch_m: float, size_m) -> np.ndarray:
     """Stud centres float[N,3] in the body frame (body box centred at the origin)."""
     sx, sy, sz = size_m
@@ -99,13 +122,16 @@ def create_brick_shapes(client: int, bt: BrickType, rgba) -> tuple[int, int]:
     return col, vis
 
 
-def create_plate_shapes(client: int, pitch_m: float, rgba, studs=PLATE_STUDS) -> tuple[int, int]:
-    """(collision, visual) shapes of the baseplate (a static body), centred on its plate box centre."""
+def create_plate_shapes(client: int, pitch_m: float, rgba, studs=PLATE_STUDS,
+                        light_visual: bool = False) -> tuple[int, int]:
+    """(collision, visual) shapes of the baseplate (a static body), centred on its plate box centre; with
+    ``light_visual`` the visual is :func:`plate_visual_mesh_path` (collision unchanged)."""
     import pybullet as p
 
     # PyBullet compounds hold at most 16 children: the plate collides as a static concave triangle mesh.
     col = p.createCollisionShape(p.GEOM_MESH, fileName=plate_mesh_path(pitch_m, studs),
                                  flags=p.GEOM_FORCE_CONCAVE_TRIMESH, physicsClientId=client)
-    vis = p.createVisualShape(p.GEOM_MESH, fileName=plate_mesh_path(pitch_m, studs), rgbaColor=list(rgba),
+    vis_path = plate_visual_mesh_path(pitch_m, studs) if light_visual else plate_mesh_path(pitch_m, studs)
+    vis = p.createVisualShape(p.GEOM_MESH, fileName=vis_path, rgbaColor=list(rgba),
                               physicsClientId=client)
     return col, vis

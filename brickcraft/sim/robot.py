@@ -67,19 +67,34 @@ PANDA_LONG = replace(PANDA, urdf="", pad_offset_m=-0.0045, finger_extension_m=0.
 ROBOTS: dict[str, RobotSpec] = {"panda": PANDA, "panda_long": PANDA_LONG}
 
 
-def long_finger_urdf(extension_m: float, pad_offset_m: float) -> str:
+def robot_urdf(spec: RobotSpec, visual: str = "full") -> str:
+    """The URDF to load for ``spec``: the stock file, or a generated copy (cached, written atomically) with
+    finger extensions (``spec.finger_extension_m`` > 0, see :func:`long_finger_urdf`) and / or low-poly visual
+    meshes (``visual="lowpoly"``: :mod:`brickcraft.sim.lowpoly`; collision meshes are never changed)."""
+    if visual not in ("full", "lowpoly"):
+        raise ValueError(f"robot visual must be 'full' or 'lowpoly', got {visual!r}")
+    if spec.urdf and visual == "full":
+        return spec.urdf
+    return long_finger_urdf(spec.finger_extension_m, spec.pad_offset_m, lowpoly=visual == "lowpoly")
+
+
+def long_finger_urdf(extension_m: float, pad_offset_m: float, lowpoly: bool = False) -> str:
     """A copy of pybullet_data's Panda URDF whose fingers carry box extensions of ``extension_m`` below the
-    stock fingertips (inner pad face at ``pad_offset_m`` from the joint axis) and whose grasp target moves down
-    with them. Written once to the mesh cache folder, atomically; mesh paths made absolute."""
+    stock fingertips (inner pad face at ``pad_offset_m`` from the joint axis; none with ``extension_m`` 0) and
+    whose grasp target moves down with them; with ``lowpoly`` the visual meshes are decimated copies. Written
+    once to the mesh cache folder, atomically; mesh paths made absolute."""
+    import copy
     import os
     import tempfile
     import xml.etree.ElementTree as ET
 
     import pybullet_data
 
+    from brickcraft.sim.lowpoly import LOWPOLY_VERSION, lowpoly_meshes
     from brickcraft.sim.meshes import cache_dir
 
-    path = cache_dir() / f"panda_long_{int(round(extension_m * 1000))}mm_{int(round(-pad_offset_m * 1e4))}.urdf"
+    suffix = f"_lowpoly{LOWPOLY_VERSION}" if lowpoly else ""
+    path = cache_dir() / f"panda_long_{int(round(extension_m * 1000))}mm_{int(round(-pad_offset_m * 1e4))}{suffix}.urdf"
     if path.exists():
         return str(path)
     src = os.path.join(pybullet_data.getDataPath(), "franka_panda", "panda.urdf")
@@ -87,8 +102,22 @@ def long_finger_urdf(extension_m: float, pad_offset_m: float) -> str:
     base = os.path.join(pybullet_data.getDataPath(), "franka_panda") + os.sep
     for mesh in root.iter("mesh"):
         mesh.set("filename", mesh.get("filename").replace("package://", base))
+    if lowpoly:  # one <visual> per colour of each stock visual mesh, decimated
+        for link in root.iter("link"):
+            for vis in list(link.findall("visual")):
+                mesh = vis.find("geometry/mesh")
+                if mesh is None or os.sep + "visual" + os.sep not in mesh.get("filename"):
+                    continue
+                link.remove(vis)
+                for k, (fn, rgba) in enumerate(lowpoly_meshes(mesh.get("filename"))):
+                    el = ET.SubElement(link, "visual")
+                    if vis.find("origin") is not None:
+                        el.append(copy.deepcopy(vis.find("origin")))
+                    ET.SubElement(ET.SubElement(el, "geometry"), "mesh", filename=fn)
+                    mat = ET.SubElement(el, "material", name=f"{link.get('name')}_lowpoly_{k}")
+                    ET.SubElement(mat, "color", rgba=" ".join(f"{c:.3f}" for c in rgba))
     tip_z, thick = 0.054, 0.010  # stock fingertip below the finger joint; extension thickness
-    for link in root.iter("link"):
+    for link in root.iter("link") if extension_m > 0 else ():
         name = link.get("name")
         if name not in ("panda_leftfinger", "panda_rightfinger"):
             continue
@@ -103,7 +132,7 @@ def long_finger_urdf(extension_m: float, pad_offset_m: float) -> str:
             if tag == "visual":
                 ET.SubElement(el, "material", name="panda_white")
     for joint in root.iter("joint"):
-        if joint.get("name") == "panda_grasptarget_hand":
+        if joint.get("name") == "panda_grasptarget_hand" and extension_m > 0:
             joint.find("origin").set("xyz", f"0 0 {0.105 + extension_m:.4f}")
     fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".urdf")
     os.close(fd)
@@ -122,7 +151,7 @@ def tool_quat_xyzw(yaw_rad: float) -> np.ndarray:
 class RobotArm:
     """A loaded arm in one PyBullet client: IK, joint targets, gripper, wrist force sensor."""
 
-    def __init__(self, client: int, spec: RobotSpec, base_pos_m=(0.0, 0.0, 0.0)) -> None:
+    def __init__(self, client: int, spec: RobotSpec, base_pos_m=(0.0, 0.0, 0.0), visual: str = "full") -> None:
         import pybullet as p
         import pybullet_data
 
@@ -130,7 +159,7 @@ class RobotArm:
         self.cid = client
         self.spec = spec
         p.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=client)
-        urdf = spec.urdf or long_finger_urdf(spec.finger_extension_m, spec.pad_offset_m)
+        urdf = robot_urdf(spec, visual)
         self.body = p.loadURDF(urdf, basePosition=list(base_pos_m), useFixedBase=True,
                                flags=p.URDF_USE_SELF_COLLISION_EXCLUDE_PARENT, physicsClientId=client)
         p.enableJointForceTorqueSensor(self.body, spec.ft_joint, True, physicsClientId=client)

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from typing import Any
 
@@ -25,6 +24,7 @@ class SimConfig:
     robot: str = "panda_long"
     image_size: int = 96
     renderer: str = "tiny"
+    visual_detail: str = "low"
     randomize: bool = True
     retries: int = 2
     max_cycles: int = 200
@@ -39,7 +39,7 @@ def _world_cfg(c: SimConfig) -> WorldConfig:
     il = InterlockConfig(capture_xy_m=c.capture_xy_mm / 1000.0, capture_yaw_deg=c.capture_yaw_deg,
                          engage_force_n=c.engage_force_n, clutch_per_stud_n=c.clutch_per_stud_n)
     return WorldConfig(robot=c.robot, workspace_size=c.image_size, wrist_size=c.image_size, renderer=c.renderer,
-                       grasp_force_n=c.grasp_force_n, interlock=il)
+                       visual_detail=c.visual_detail, grasp_force_n=c.grasp_force_n, interlock=il)
 
 
 def _trial_cfg(c: SimConfig) -> TrialConfig:
@@ -100,11 +100,146 @@ class ExecutePlanStage(Stage):
         return {"episode": ep}
 
 
-@register("sim.skill_trials")
-class SkillTrialsStage(Stage):
-    """Single-step trials with the scripted expert: every case x ``placements`` seeded placements."""
+def _case_files(cases_dir: str) -> list:
+    from pathlib import Path
+
+    d = Path(cases_dir)
+    if not d.is_dir():
+        raise FileNotFoundError(f"sim.skill_cases: evaluation set folder {cases_dir!r} does not exist")
+    files = sorted(p for p in d.glob("*.yaml") if p.name != "index.yaml")
+    if not files:
+        raise FileNotFoundError(f"sim.skill_cases: no case files (*.yaml) in {cases_dir!r}")
+    return files
+
+
+def skill_trial_specs(cases, c: SimConfig, placements: int, seed: int, skills=(), splits=()) -> list:
+    """Trial specs (picklable :class:`~brickcraft.sim.jobs.SkillTrialJob`) for ``cases`` x ``placements``.
+
+    Case i, placement k gets the trial seed ``seed * 1000 + i * 17 + k`` (i counts the cases kept by the
+    ``skills`` / ``splits`` filters), so the specs and hence the results do not depend on the executor.
+    """
+    from brickcraft.evaluation.skill_cases import as_skill_case
+    from brickcraft.sim.jobs import SkillTrialJob
+
+    cases = [as_skill_case(x) for x in cases]
+    known = {x.skill for x in cases}
+    bad = [k for k in skills if k not in known]
+    if bad:
+        raise ValueError(f"skills filter {bad} matches no case; skills present: {sorted(known)}")
+    cases = [x for x in cases if (not skills or x.skill in skills) and (not splits or x.split in splits)]
+    return [SkillTrialJob(case, seed * 1000 + i * 17 + k, _world_cfg(c), _trial_cfg(c), ScriptedConfig(),
+                          ExecConfig(retries=0, max_cycles=c.max_cycles))
+            for i, case in enumerate(cases) for k in range(placements)]
+
+
+@register("sim.skill_cases")
+class SkillCasesStage(Stage):
+    """Single-step trial specs: every evaluation case (``cases`` input, else the files of ``cases_dir``) x
+    ``placements`` seeded placements; each spec carries its world / trial config, so a worker builds its own
+    world from it (``sim.skill_trial``)."""
 
     version = "1"
+    inputs = {"cases": list}
+    optional_inputs = frozenset({"cases"})
+    outputs = {"specs": list}
+    cacheable = False
+
+    @dataclass
+    class Config(SimConfig):
+        cases_dir: str = "designs/eval"
+        skills: list = dataclasses.field(default_factory=list)  # e.g. [stack, beside]; empty: all
+        splits: list = dataclasses.field(default_factory=list)  # [seen] / [unseen]; empty: both
+        placements: int = 5
+
+    def run(self, ctx, cases=None):
+        c = self.config
+        if cases is None:
+            from brickcraft.reasoning.evalset import load_eval_case
+
+            cases = [load_eval_case(p) for p in _case_files(c.cases_dir)]
+        specs = skill_trial_specs(cases, c, c.placements, int(getattr(ctx, "seed", 0)), tuple(c.skills or ()),
+                                  tuple(c.splits or ()))
+        log = getattr(ctx, "log", None)
+        if log is not None:
+            log.info("%d skill trial specs (%d placements each)", len(specs), c.placements)
+        return {"specs": specs}
+
+
+@register("sim.skill_trial")
+class SkillTrialStage(Stage):
+    """One single-step trial (target already held, scripted expert) in its own fresh world: spec -> result."""
+
+    version = "1"
+    inputs = {"spec": Any}
+    outputs = {"result": Any}
+    cacheable = False
+
+    @dataclass
+    class Config:
+        pass
+
+    def run(self, ctx, spec):
+        from brickcraft.sim.jobs import run_skill_trial_job
+
+        return {"result": run_skill_trial_job(spec)}
+
+
+@register("sim.episode_cases")
+class EpisodeCasesStage(Stage):
+    """Long-horizon episode specs: each design planned once (default planner) x ``seeds`` trial seeds."""
+
+    version = "1"
+    inputs = {}
+    outputs = {"specs": list}
+    cacheable = False
+
+    @dataclass
+    class Config(SimConfig):
+        designs: list = dataclasses.field(default_factory=lambda: ["designs/pyramid.yaml", "designs/stairs.yaml",
+                                                                   "designs/house.yaml", "designs/castle.yaml"])
+        seeds: int = 6
+
+    def run(self, ctx):
+        from brickcraft.bricks.io import load_design
+        from brickcraft.reasoning.planner import plan_assembly
+        from brickcraft.sim.jobs import EpisodeJob
+
+        c = self.config
+        base = int(getattr(ctx, "seed", 0))
+        ex = ExecConfig(max_cycles=c.max_cycles, retries=c.retries)
+        specs = []
+        for path in c.designs:
+            plan = plan_assembly(load_design(path))
+            specs += [EpisodeJob(plan, base + k, _world_cfg(c), _trial_cfg(c), ScriptedConfig(), ex)
+                      for k in range(c.seeds)]
+        return {"specs": specs}
+
+
+@register("sim.episode")
+class EpisodeStage(Stage):
+    """One long-horizon episode (scripted expert) in its own fresh trial world: spec -> EpisodeResult."""
+
+    version = "1"
+    inputs = {"spec": Any}
+    outputs = {"episode": EpisodeResult}
+    cacheable = False
+
+    @dataclass
+    class Config:
+        pass
+
+    def run(self, ctx, spec):
+        from brickcraft.sim.jobs import run_episode_job
+
+        return {"episode": run_episode_job(spec)}
+
+
+@register("sim.skill_trials")
+class SkillTrialsStage(Stage):
+    """All single-step trials in this process (a small convenience; for parallel trials map ``sim.skill_trial``
+    over ``sim.skill_cases`` with the engine's process executor, see docs/sim.md)."""
+
+    version = "2"
     inputs = {"cases": list}
     outputs = {"trials": list, "metrics": dict}
     cacheable = False
@@ -112,28 +247,64 @@ class SkillTrialsStage(Stage):
     @dataclass
     class Config(SimConfig):
         placements: int = 5
-        workers: int = 1
 
     def run(self, ctx, cases):
-        from brickcraft.evaluation.skill_cases import as_skill_case
-        from brickcraft.sim.jobs import SkillTrialJob, run_skill_trial_job
+        from brickcraft.sim.jobs import run_skill_trial_job
 
-        cases = [as_skill_case(x) for x in cases]
         c = self.config
-        base = int(getattr(ctx, "seed", 0))
-        jobs = [SkillTrialJob(case, base * 1000 + i * 17 + k, _world_cfg(c), _trial_cfg(c), ScriptedConfig(),
-                              ExecConfig(retries=0, max_cycles=c.max_cycles))
-                for i, case in enumerate(cases) for k in range(c.placements)]
+        jobs = skill_trial_specs(cases, c, c.placements, int(getattr(ctx, "seed", 0)))
         prog = getattr(ctx, "progress", lambda it, total=None, desc="": it)
-        if c.workers > 1:
-            with ProcessPoolExecutor(c.workers) as pool:
-                results = list(prog(pool.map(run_skill_trial_job, jobs), total=len(jobs), desc="skill trials"))
-        else:
-            results = [run_skill_trial_job(j) for j in prog(jobs, total=len(jobs), desc="skill trials")]
+        results = [run_skill_trial_job(j) for j in prog(jobs, total=len(jobs), desc="skill trials")]
         m = skill_trial_metrics(results)
         if hasattr(ctx, "add_metrics"):
             ctx.add_metrics(m)
         return {"trials": results, "metrics": m}
+
+
+@register("bench.sim")
+class BenchSimStage(Stage):
+    """Simulator speed benchmark (:mod:`brickcraft.sim.bench`): writes ``bench_sim.md`` / ``bench_sim.json``."""
+
+    version = "1"
+    inputs = {}
+    outputs = {"results": dict}
+    cacheable = False
+
+    @dataclass
+    class Config:
+        design: str = "designs/pyramid.yaml"
+        size: int = 96
+        repeats: int = 3
+        workers: list = dataclasses.field(default_factory=lambda: [1, 2])
+
+    def run(self, ctx):
+        import json
+
+        from brickcraft.bricks.io import atomic_write_text
+        from brickcraft.sim.bench import benchmark, table
+
+        c = self.config
+        res = benchmark(c.design, c.size, int(getattr(ctx, "seed", 0)), c.repeats, tuple(c.workers))
+        run_dir = getattr(ctx, "run_dir", None)
+        if run_dir is not None:
+            atomic_write_text(run_dir / "bench_sim.md", table(res) + "\n")
+            atomic_write_text(run_dir / "bench_sim.json", json.dumps(res, indent=2))
+        flat = {}
+        for v in ("full", "low"):
+            if v in res:
+                b = res[v]["both_cameras"]
+                flat.update({f"bench/{v}/realtime_x": b["realtime_x"], f"bench/{v}/realtime_x_cpu": b["realtime_x_cpu"],
+                             f"bench/{v}/frame_ms": b["frame_ms"], f"bench/{v}/frame_cpu_ms": b["frame_cpu_ms"],
+                             f"bench/{v}/physics_realtime_x": res[v]["physics_only"]["realtime_x"]})
+        for k, v in res.items():
+            if k.startswith("pool_"):
+                flat[f"bench/{k}/realtime_x"] = v["realtime_x"]
+        if hasattr(ctx, "add_metrics"):
+            ctx.add_metrics(flat)
+        log = getattr(ctx, "log", None)
+        if log is not None:
+            log.info("\n%s", table(res))
+        return {"results": res}
 
 
 def sim_config_fields() -> list[str]:

@@ -102,6 +102,9 @@ class WorldConfig:
     wrist_size: int = 96
     wrist_fov_deg: float = 70.0
     renderer: str = "tiny"
+    #: ``low``: decimated robot visual meshes and a lighter baseplate visual mesh (see docs/sim.md, Speed);
+    #: ``full``: the stock Panda visual meshes and the plate's collision mesh as its visual. Physics is identical.
+    visual_detail: str = "low"
     solver_iterations: int = 60
     grasp_force_n: float = 40.0
     hold_stiffness_n_per_m: float = 5000.0
@@ -137,7 +140,8 @@ class World:
         self.lighting = Lighting()
         self._shape_cache: dict[tuple[str, str], tuple[int, int]] = {}
         self._build_static()
-        self.robot = RobotArm(self.cid, ROBOTS[self.cfg.robot])
+        self.robot = RobotArm(self.cid, ROBOTS[self.cfg.robot],
+                              visual="lowpoly" if self.cfg.visual_detail == "low" else "full")
         self.interlock = Interlock(self.cid, self.plate, self.cfg.interlock)
         self.bodies: dict[str, int] = {}
         self.brick_of: dict[int, Brick] = {}
@@ -160,7 +164,9 @@ class World:
         col = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=c)
         vis = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=list(TABLE_RGBA), physicsClientId=c)
         self.table = p.createMultiBody(0, col, vis, [0.4, 0.0, -0.02], physicsClientId=c)
-        col, vis = create_plate_shapes(c, DUPLO_PITCH_M, PLATE_RGBA)
+        if self.cfg.visual_detail not in ("low", "full"):
+            raise ValueError(f"visual_detail must be 'low' or 'full', got {self.cfg.visual_detail!r}")
+        col, vis = create_plate_shapes(c, DUPLO_PITCH_M, PLATE_RGBA, light_visual=self.cfg.visual_detail == "low")
         centre = PLATE_ORIGIN_M + np.array([PLATE_STUDS[0] * DUPLO_PITCH_M / 2, PLATE_STUDS[1] * DUPLO_PITCH_M / 2,
                                             -PLATE_THICKNESS_M / 2])
         self.plate = p.createMultiBody(0, col, vis, centre.tolist(), physicsClientId=c)

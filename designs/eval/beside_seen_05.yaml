@@ -1,20 +1,18 @@
 name: beside_seen_05
 baseplate: [24, 24]
 bricks:
-  - {id: b1, type: duplo_2x4, pos: [0, 0, 0], rot: 0, color: red}
-  - {id: b2, type: duplo_2x4, pos: [0, 0, 1], rot: 0, color: yellow}
-  - {id: b3, type: duplo_2x4, pos: [0, 0, 2], rot: 0, color: blue}
-  - {id: b4, type: duplo_2x4, pos: [0, 0, 3], rot: 0, color: green}
-  - {id: b5, type: duplo_2x4, pos: [0, 0, 4], rot: 0, color: orange}
+  - {id: b1, type: duplo_2x4, pos: [1, 0, 0], rot: 0, color: red}
+  - {id: b2, type: duplo_2x2, pos: [5, 0, 0], rot: 0, color: yellow}
+  - {id: b3, type: duplo_2x2, pos: [7, 0, 0], rot: 0, color: blue}
 meta:
   skill: beside
   split: seen
-  tau: [4, 0, 0, 0, 1, 0]
+  tau: [2, 0, 0, 0, 0, 0]
   next:
-    reference: b1
+    reference: b3
     target:
-      id: b6
+      id: b4
       type: duplo_2x2
-      pos: [4, 0, 0]
+      pos: [9, 0, 0]
       rot: 0
-      color: azure
+      color: green

@@ -1,9 +1,12 @@
 name: beside_seen_06
 baseplate: [24, 24]
 bricks:
-  - {id: b1, type: duplo_2x4, pos: [1, 0, 0], rot: 0, color: red}
-  - {id: b2, type: duplo_2x2, pos: [5, 0, 0], rot: 0, color: yellow}
-  - {id: b3, type: duplo_2x2, pos: [7, 0, 0], rot: 0, color: blue}
+  - {id: b1, type: duplo_2x2, pos: [0, 0, 0], rot: 0, color: red}
+  - {id: b2, type: duplo_2x2, pos: [2, 0, 0], rot: 0, color: yellow}
+  - {id: b3, type: duplo_2x2, pos: [0, 0, 1], rot: 0, color: blue}
+  - {id: b4, type: duplo_2x2, pos: [0, 0, 2], rot: 0, color: green}
+  - {id: b5, type: duplo_2x2, pos: [4, 0, 0], rot: 0, color: orange}
+  - {id: b6, type: duplo_2x2, pos: [5, 0, 1], rot: 0, color: azure}
 meta:
   skill: beside
   split: seen
@@ -11,8 +14,8 @@ meta:
   next:
     reference: b3
     target:
-      id: b4
+      id: b7
       type: duplo_2x2
-      pos: [9, 0, 0]
+      pos: [2, 0, 1]
       rot: 0
-      color: green
+      color: lime

@@ -2,17 +2,18 @@ name: beside_unseen_00
 baseplate: [24, 24]
 bricks:
   - {id: b1, type: duplo_2x4, pos: [0, 0, 0], rot: 0, color: red}
-  - {id: b2, type: duplo_2x4, pos: [0, 0, 1], rot: 0, color: yellow}
+  - {id: b2, type: duplo_2x2, pos: [0, 0, 1], rot: 0, color: yellow}
   - {id: b3, type: duplo_2x2, pos: [4, 0, 0], rot: 0, color: blue}
+  - {id: b4, type: duplo_2x2, pos: [0, 0, 2], rot: 0, color: green}
 meta:
   skill: beside
   split: unseen
-  tau: [4, 0, 0, 0, 1, 0]
+  tau: [2, 0, 0, 0, 0, 0]
   next:
     reference: b2
     target:
-      id: b4
+      id: b5
       type: duplo_2x2
-      pos: [4, 0, 1]
+      pos: [2, 0, 1]
       rot: 0
-      color: green
+      color: orange

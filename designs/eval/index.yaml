@@ -1,5 +1,7 @@
 seed: 0
 generator: scripts/make_eval_set.py
+operability: fingers + hand (PlannerConfig defaults)
+press_n: 10.0
 cases:
 - file: stack_seen_00.yaml
   skill: stack
@@ -448,18 +450,6 @@ cases:
 - file: beside_seen_05.yaml
   skill: beside
   split: seen
-  tau: [4, 0, 0, 0, 1, 0]
-  next:
-    reference: b1
-    target:
-      id: b6
-      type: duplo_2x2
-      pos: [4, 0, 0]
-      rot: 0
-      color: azure
-- file: beside_seen_06.yaml
-  skill: beside
-  split: seen
   tau: [2, 0, 0, 0, 0, 0]
   next:
     reference: b3
@@ -469,7 +459,7 @@ cases:
       pos: [9, 0, 0]
       rot: 0
       color: green
-- file: beside_seen_07.yaml
+- file: beside_seen_06.yaml
   skill: beside
   split: seen
   tau: [2, 0, 0, 0, 0, 0]
@@ -481,28 +471,40 @@ cases:
       pos: [2, 0, 1]
       rot: 0
       color: lime
-- file: beside_unseen_00.yaml
+- file: beside_seen_07.yaml
   skill: beside
-  split: unseen
-  tau: [4, 0, 0, 0, 1, 0]
-  next:
-    reference: b2
-    target:
-      id: b4
-      type: duplo_2x2
-      pos: [4, 0, 1]
-      rot: 0
-      color: green
-- file: beside_unseen_01.yaml
-  skill: beside
-  split: unseen
+  split: seen
   tau: [2, 0, 0, 0, 0, 0]
   next:
     reference: b6
     target:
       id: b7
       type: duplo_2x2
-      pos: [12, 0, 0]
+      pos: [4, 0, 5]
+      rot: 0
+      color: lime
+- file: beside_unseen_00.yaml
+  skill: beside
+  split: unseen
+  tau: [2, 0, 0, 0, 0, 0]
+  next:
+    reference: b2
+    target:
+      id: b5
+      type: duplo_2x2
+      pos: [2, 0, 1]
+      rot: 0
+      color: orange
+- file: beside_unseen_01.yaml
+  skill: beside
+  split: unseen
+  tau: [2, 0, 0, 0, 0, 0]
+  next:
+    reference: b5
+    target:
+      id: b7
+      type: duplo_2x2
+      pos: [6, 0, 2]
       rot: 0
       color: lime
 - file: beside_unseen_02.yaml
@@ -510,13 +512,13 @@ cases:
   split: unseen
   tau: [2, 0, 0, 0, 0, 0]
   next:
-    reference: b3
+    reference: b7
     target:
-      id: b5
+      id: b8
       type: duplo_2x2
-      pos: [3, 0, 2]
+      pos: [8, 0, 6]
       rot: 0
-      color: orange
+      color: white
 - file: beside_unseen_03.yaml
   skill: beside
   split: unseen

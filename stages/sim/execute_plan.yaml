@@ -3,6 +3,7 @@ _stage_: sim.execute_plan
 robot: panda_long  # or panda (stock fingers)
 image_size: 96
 renderer: tiny
+visual_detail: low  # low: decimated robot meshes (fast); full: stock meshes
 randomize: true
 retries: 2
 max_cycles: 200

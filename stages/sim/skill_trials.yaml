@@ -3,6 +3,7 @@ _stage_: sim.skill_trials
 robot: panda_long  # or panda (stock fingers)
 image_size: 96
 renderer: tiny
+visual_detail: low  # low: decimated robot meshes (fast); full: stock meshes
 randomize: true
 retries: 0
 max_cycles: 200
@@ -12,4 +13,3 @@ capture_xy_mm: 3.0
 capture_yaw_deg: 5.0
 grasp_force_n: 40.0
 placements: 5
-workers: 1

@@ -48,7 +48,7 @@ def test_skill_trials_stage_reports_per_skill_rates(tmp_path):
     from brickcraft.evaluation.skill_cases import SkillCase
     from brickcraft.sim.stages import SkillTrialsStage
 
-    from conftest import row
+    from sim_helpers import row
 
     case = SkillCase("t/stack", "stack", "unseen", row([(0, 0, 0)]), "b0", Brick.make("t", "duplo_2x2", (0, 0, 1)))
     ctx = make_context("trials", seed=2, run_dir=tmp_path)

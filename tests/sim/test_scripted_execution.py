@@ -8,7 +8,7 @@ from brickcraft.sim.jobs import SkillTrialJob, run_skill_trial_job
 from brickcraft.sim.trial import build_world, make_trial
 from brickcraft.skills.scripted import ScriptedExpert
 
-from conftest import row
+from sim_helpers import row
 
 CASES = {
     "stack": (row([(0, 0, 0), (2, 0, 0)]), "b1", Brick.make("t", "duplo_2x2", (2, 0, 1))),
