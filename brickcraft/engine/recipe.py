@@ -105,10 +105,38 @@ def compose(path: str | Path, overrides: Sequence[str] = ()) -> Any:
     except MissingConfigException as exc:
         raise _missing_option(exc, path, dirs) from None
     except (HydraException, OmegaConfBaseException, ValueError) as exc:
+        unknown = _unknown_override_key(exc, path, overrides)
+        if unknown is not None:
+            raise unknown from None
         msg = " ".join(str(exc).split("\n")[:2]).strip()
         raise RecipeLoadError(f"{path}: {msg}") from None
     finally:
         GlobalHydra.instance().clear()
+
+
+def _unknown_override_key(exc: Exception, path: Path, overrides: Sequence[str]) -> Exception | None:
+    """Hydra's "Could not override 'a.b'" as an unknown-key error naming the nearest valid keys."""
+    m = re.search(r"Could not override '([^']+)'", str(exc))
+    if not m:
+        return None
+    key = m.group(1)
+    rest = [o for o in overrides if o.split("=", 1)[0].lstrip("+~") != key]
+    try:
+        node = compose(path, rest)
+    except Exception:  # the rest does not compose either: keep Hydra's own message
+        return None
+    parts = key.split(".")
+    for i, part in enumerate(parts):  # stop at the first part that does not exist
+        keys = list(node.keys()) if hasattr(node, "keys") else []
+        if part not in keys or i == len(parts) - 1:
+            break
+        node = node[part]
+    valid = sorted(str(k) for k in keys if str(k) != "hydra")
+    parent, leaf = ".".join(parts[:i]), part
+    where = parent or "the recipe"
+    msg = (f"unknown config key '{leaf}' in {where}{did_you_mean(leaf, valid)}; valid keys: {listing(valid)} "
+           f"(use +{key}=... to add a new key)")
+    return RecipeInvalid([ValidationError("recipe", key, msg)], str(path))
 
 
 def _missing_option(exc: Exception, path: Path, dirs: tuple[Path, ...]) -> Exception:

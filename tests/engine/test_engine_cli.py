@@ -75,7 +75,7 @@ def test_bad_input_exits_2_without_traceback(project):
     cases = [
         (["run", "recipes/missing.yaml"], "recipe not found"),
         (["run", "recipes/broken.yaml"], "malformed YAML"),
-        (["run", "recipes/toy.yaml", "nosuch.key=1"], "Could not override 'nosuch.key'"),
+        (["run", "recipes/toy.yaml", "nosuch.key=1"], "unknown config key 'nosuch' in the recipe"),
         (["validate", "recipes/toy.yaml", "maker=tiny"], "unknown option 'tiny' for 'maker'"),
     ]
     for args, needle in cases:

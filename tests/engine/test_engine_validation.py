@@ -91,6 +91,22 @@ def test_unknown_option_lists_the_group_folder(project):
     assert "options in stages/maker/: large, small" in msg
 
 
+def test_unknown_override_key_names_the_nearest_keys(project):
+    project("stages/maker/small.yaml", "_stage_: enginetest.make\nn: 2\n")
+    path = project("recipes/r.yaml", """
+        defaults: [{maker: small}, _self_]
+        pipeline:
+          make: {uses: maker}
+    """)
+    with pytest.raises(RecipeInvalid) as ei:
+        load_recipe(path, ["maker.nn=3"])
+    msg = str(ei.value.errors[0])
+    assert "unknown config key 'nn' in maker (did you mean 'n'?)" in msg and "+maker.nn=" in msg
+    with pytest.raises(RecipeInvalid) as ei:
+        load_recipe(path, ["makr.n=3"])
+    assert "unknown config key 'makr' in the recipe (did you mean 'maker'?)" in str(ei.value.errors[0])
+
+
 def test_uses_without_selected_option(project):
     project("stages/maker/small.yaml", "_stage_: enginetest.make\nn: 2\n")
     errs = _errors(project, """
