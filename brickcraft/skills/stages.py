@@ -32,3 +32,103 @@ class ScriptedPolicyStage(Stage):
 
     def run(self, ctx):
         return {"policy": ScriptedExpert(ScriptedConfig(**asdict(self.config)), int(getattr(ctx, "seed", 0)))}
+
+
+# -- learned skill: closed-loop diffusion policies and their training ---------------------------------------------
+import dataclasses as _dc  # noqa: E402
+from typing import Any  # noqa: E402
+
+from brickcraft.data.store import EpisodeStore  # noqa: E402
+from brickcraft.skills.learned import LearnedConfig, LearnedPolicy, load_learned_policy  # noqa: E402
+from brickcraft.skills.train_stage import TrainSettings, train_from_store  # noqa: E402
+
+
+@_dc.dataclass
+class LearnedStageConfig(LearnedConfig):
+    """``LearnedConfig`` plus ``policy``: nested overrides of the preset the checkpoint must match."""
+
+    policy: dict = _dc.field(default_factory=dict)
+
+
+def _learned_stage(ctx: Any, c: LearnedStageConfig) -> dict[str, Any]:
+    fields = {f.name for f in _dc.fields(LearnedConfig)}
+    lc = LearnedConfig(**{k: v for k, v in _dc.asdict(c).items() if k in fields})
+    pol = load_learned_policy(lc, dict(c.policy) or None)
+    log = getattr(ctx, "log", None)
+    if log is not None:
+        extra = getattr(pol.policy, "checkpoint_extra", {}) or {}
+        log.info("learned policy %s (%s, step %s, overlay %s)", lc.checkpoint, pol.variant, extra.get("step"),
+                 extra.get("overlay"))
+    return {"policy": pol}
+
+
+@register("policy.diffusion")
+class DiffusionPolicyStage(Stage):
+    """The tau-conditioned diffusion policy (BrickCraft) from a checkpoint, as a closed-loop runner policy."""
+
+    version = "1"
+    outputs = {"policy": LearnedPolicy}
+    cacheable = False
+    Config = LearnedStageConfig
+
+    def run(self, ctx):
+        return _learned_stage(ctx, self.config)
+
+
+@_dc.dataclass
+class GIDPStageConfig(LearnedStageConfig):
+    """GI-DP defaults: the ``gi_dp`` preset (no tau, no situated manual; rendered goal image)."""
+
+    preset: str = "gi_dp"
+
+
+@register("policy.gi_dp")
+class GIDPPolicyStage(Stage):
+    """The goal-image diffusion baseline (GI-DP) from a checkpoint, as a closed-loop runner policy."""
+
+    version = "1"
+    outputs = {"policy": LearnedPolicy}
+    cacheable = False
+    Config = GIDPStageConfig
+
+    def run(self, ctx):
+        return _learned_stage(ctx, self.config)
+
+
+@_dc.dataclass
+class TrainStageConfig(TrainSettings):
+    """``TrainSettings`` plus ``out``: training folder ("" = this node's run folder)."""
+
+    out: str = ""
+
+
+@register("train.diffusion")
+class TrainDiffusionStage(Stage):
+    """Train a diffusion policy on an episode store; outputs the final checkpoint path.
+
+    Cached on the store's digest + config + seed: a re-run reuses the trained checkpoint.
+    """
+
+    version = "1"
+    inputs = {"store": EpisodeStore}
+    outputs = {"checkpoint": str, "metrics": dict}
+    Config = TrainStageConfig
+
+    def run(self, ctx, store):
+        from pathlib import Path
+
+        c = self.config
+        settings = TrainSettings(**{f.name: getattr(c, f.name) for f in _dc.fields(TrainSettings)})
+        out = Path(c.out) if c.out else Path(getattr(ctx, "run_dir", "outputs/train"))
+        prog = getattr(ctx, "progress", None)
+        wrap = (lambda steps: prog(steps, total=len(steps), desc="train")) if prog is not None else None
+        r = train_from_store(store, settings, out, int(getattr(ctx, "seed", 0)), wrap_steps=wrap)
+        m = {"train/final_loss": round(r.final_loss, 6), "train/samples_per_s": round(r.samples_per_s, 2),
+             "train/wall_s": round(r.wall_s, 2), "train/steps": r.steps, "train/episodes": r.num_episodes,
+             "train/resumed_from_step": r.resumed_from_step}
+        if hasattr(ctx, "add_metrics"):
+            ctx.add_metrics(m)
+        log = getattr(ctx, "log", None)
+        if log is not None:
+            log.info("trained %s: %s (loss curve %s)", settings.preset, r.checkpoint, r.loss_curve_png)
+        return {"checkpoint": str(Path(r.checkpoint).resolve()), "metrics": m}

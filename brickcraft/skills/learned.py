@@ -1,0 +1,344 @@
+"""The learned assembly skill as a closed-loop policy of the simulator's runner.
+
+:class:`LearnedPolicy` wraps a trained :class:`~brickcraft.skills.diffusion.DiffusionPolicy` (BrickCraft or
+GI-DP) behind the runner's protocol (``reset(step, world)``, ``act(obs) -> Action``, ``done``, ``views``,
+``phase``). Per skill execution:
+
+* handover (``LearnedConfig.handover``): when the held brick is far from where the demonstrations start (above
+  its target; e.g. right after the pick at the feeder), a scripted min-jerk carry takes it there first and the
+  grounding below happens on the first frame after it.
+* ``reset``: render the expected state of the step from the nominal camera (``ReferenceRenderer``); for the
+  BrickCraft variant segment the first workspace frame and ECC-align the rendered structure onto it
+  (``align_reference`` -> the reference mask ``M_ref``), then start the mask tracker; for GI-DP keep the
+  rendered after-state as the goal image. A failed grounding raises :class:`~brickcraft.sim.execute.PerceptionError`
+  (the runner classifies the step as ``perception``).
+* ``act``: track the masks on the new workspace frame, build the situated manual (overlay ``dim`` or ``bbox``,
+  the same functions and parameters that made the training layer), push ``[manual, wrist, proprio]`` into the
+  two-step :class:`~brickcraft.skills.diffusion.ObservationHistory`, and when the action queue is empty predict a
+  chunk (horizon 16, the first ``action_horizon`` = 8 executed); return one :class:`~brickcraft.sim.world.Action`
+  per 10 Hz cycle.
+
+Termination rule (``done``): the policy is done when (a) it has commanded the gripper open (``gripper <
+open_below``) for the first time -- the release -- and afterwards the end-effector has risen ``retreat_m`` above
+its height at the release, or ``retreat_cycles`` cycles have passed since the release; or (b) ``max_cycles``
+cycles have run (the runner's own ``max_cycles`` also applies). ``phase`` reports ``approach`` -> ``press``
+(wrist force z >= ``press_force_n`` felt while closed) -> ``release`` -> ``retreat`` for the runner's
+grasp-loss and collision bookkeeping.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from brickcraft.sim.execute import PerceptionError
+from brickcraft.sim.world import Action
+
+_REPO_ROOT = Path(__file__).resolve().parents[2]
+
+
+def resolve_repo_path(path: str | Path) -> Path:
+    """``path`` as given when it exists (or is absolute), else relative to the repository root."""
+    p = Path(path)
+    if p.exists() or p.is_absolute():
+        return p
+    alt = _REPO_ROOT / p
+    return alt if alt.exists() else p
+
+
+@dataclass
+class LearnedConfig:
+    """Closed-loop settings of the learned policy.
+
+    Attributes:
+        checkpoint: policy checkpoint (``.pt``), relative to the working directory or the repository root.
+        preset: the policy config the recipe expects (``small``, ``resnet18``, ``gi_dp``, ``gi_dp_resnet18``);
+            a checkpoint trained with another config is refused. ``""`` accepts whatever the file holds.
+        overlay: situated-manual style ``dim`` | ``bbox`` (must match the layer the policy was trained on).
+        floor, ramp_px: ``dim`` overlay parameters; thickness: ``bbox`` line width.
+        segmenter: ``color`` (default, as augmentation) or ``unet``.
+        segmenter_checkpoint: U-Net weights ("" = the committed ones).
+        tracker: ``reseg`` or ``flow``.
+        min_align_score: grounding with a lower ECC score counts as failed (0 = trust ``Grounding.ok``).
+        open_below: a commanded gripper below this is "open".
+        press_force_n: wrist force z that marks the press phase (bookkeeping only).
+        retreat_m: rise above the release height that ends the skill.
+        retreat_cycles: cycles after the release that end the skill even without that rise.
+        max_cycles: hard cycle limit of one skill execution (learned cycles; the handover carry is extra).
+        handover: ``above``: when the held brick is farther than ``handover_min_m`` from the pose the
+            demonstrations start at (above the target, e.g. right after the pick at the feeder), first carry it
+            there with a scripted min-jerk move (the scripted expert's ``lift`` + ``above`` waypoints, from the
+            simulator pose as the pick skill uses it), then ground and run the learned policy. ``none``: never.
+        handover_min_m: distance below which no carry is made (single-step trials start there already).
+        num_threads: torch intra-op threads for inference (0 = leave torch's default).
+        seed: seeds the diffusion noise (same seed, same actions).
+    """
+
+    checkpoint: str = ""
+    preset: str = "small"
+    overlay: str = "dim"
+    floor: float = 0.25
+    ramp_px: float = 10.0
+    thickness: int = 1
+    segmenter: str = "color"
+    segmenter_checkpoint: str = ""
+    tracker: str = "reseg"
+    min_align_score: float = 0.0
+    open_below: float = 0.5
+    press_force_n: float = 10.0
+    retreat_m: float = 0.02
+    retreat_cycles: int = 12
+    max_cycles: int = 150
+    handover: str = "above"
+    handover_min_m: float = 0.03
+    num_threads: int = 1
+    seed: int = 0
+
+
+def expected_policy_config(preset: str, overrides: dict | None = None):
+    """The ``DiffusionPolicyConfig`` a recipe expects (None for ``preset == ""``: accept any checkpoint)."""
+    if not preset:
+        return None
+    from brickcraft.skills.diffusion import config_from_dict, config_to_dict, preset_config
+    from brickcraft.skills.diffusion.config import DiffusionPolicyConfig
+
+    cfg = preset_config(preset)
+    if overrides:
+        merged = _deep_merge(config_to_dict(cfg), overrides)
+        cfg = config_from_dict(DiffusionPolicyConfig, merged)
+    return cfg
+
+
+def _deep_merge(base: dict, over: dict) -> dict:
+    out = dict(base)
+    for k, v in over.items():
+        out[k] = _deep_merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out
+
+
+def _make_segmenter(cfg: LearnedConfig):
+    if cfg.segmenter == "color":
+        from brickcraft.perception.segmentation import segment_color
+
+        return segment_color
+    if cfg.segmenter == "unet":
+        from brickcraft.perception.unet import UNetSegmenter
+
+        return UNetSegmenter(cfg.segmenter_checkpoint or None, threads=1)
+    raise ValueError(f"learned policy: unknown segmenter {cfg.segmenter!r} (color, unet)")
+
+
+class LearnedPolicy:
+    """A trained diffusion policy driving the simulated arm (see the module docstring for the loop).
+
+    Args:
+        policy: a ``DiffusionPolicy`` (e.g. from ``load_checkpoint``).
+        config: closed-loop settings.
+    """
+
+    views: tuple[str, ...] = ("workspace", "wrist")
+
+    def __init__(self, policy: Any, config: LearnedConfig | None = None) -> None:
+        self.policy = policy
+        self.cfg = config or LearnedConfig()
+        self.cfg.overlay = self.cfg.overlay.removeprefix("overlay.")
+        if self.cfg.overlay not in ("dim", "bbox"):
+            raise ValueError(f"learned policy: overlay must be 'dim' or 'bbox', got {self.cfg.overlay!r}")
+        pc = policy.config
+        self.variant: str = pc.variant
+        self.action_horizon: int = int(pc.action_horizon)
+        self._segment = _make_segmenter(self.cfg) if self.variant == "brickcraft" else None
+        from brickcraft.skills.diffusion import ObservationHistory
+
+        self.history = ObservationHistory(pc.obs_horizon)
+        self._queue: deque[np.ndarray] = deque()
+        self._rng_seed = int(self.cfg.seed)
+        self._calls = 0
+        self.phase = ""
+        self.cycles = 0
+        self.chunks = 0
+        self.grounding = None
+        self.reference = None
+        self.manual: np.ndarray | None = None
+        self._tracker = None
+        self._first_masks = None
+        self._released_at: int | None = None
+        self._release_z = 0.0
+        self._done = False
+        self._carry: deque = deque()
+        self._step = None
+        self._grounded = False
+        self.handover_cycles = 0
+
+    # -- protocol --------------------------------------------------------------------------------------------
+    @property
+    def done(self) -> bool:
+        return self._done
+
+    @property
+    def carrying(self) -> bool:
+        """True while scripted handover-carry actions remain (see ``LearnedConfig.handover``)."""
+        return bool(self._carry)
+
+    def reset(self, step: Any, world: Any) -> None:
+        """Ground the step: reference render, first-frame segmentation + ECC alignment (or the goal image).
+
+        With a handover carry pending, grounding is deferred to the first frame after the carry.
+        """
+        if step.tau is None:
+            raise ValueError(f"learned policy: step {getattr(step, 'step_id', '?')} has no tau (first brick?)")
+        if self.cfg.handover not in ("above", "none"):
+            raise ValueError(f"learned policy: handover must be 'above' or 'none', got {self.cfg.handover!r}")
+        self._queue.clear()
+        self._released_at, self._done = None, False
+        self.cycles, self.chunks, self.handover_cycles, self.phase = 0, 0, 0, "approach"
+        self._step, self._first_masks, self._tracker, self._grounded = step, None, None, False
+        self.reference = self.grounding = None
+        self._carry = deque(self._handover_plan(step, world)) if self.cfg.handover == "above" else deque()
+        if self._carry:
+            self.phase = "lift"
+            return  # grounding happens on the first frame after the carry
+        self._ground(np.asarray(world.render("workspace").rgb, dtype=np.uint8))
+
+    def _handover_plan(self, step: Any, world: Any) -> list:
+        from brickcraft.sim.trajectory import sample_min_jerk
+        from brickcraft.skills.scripted import ScriptedExpert
+
+        if world.held is None:
+            return []
+        expert = ScriptedExpert()
+        lift, above = expert.waypoints(step, world)[:2]
+        cur, _ = world.robot.ee_pose()
+        if float(np.linalg.norm(np.asarray(above.pos_m) - np.asarray(cur))) < self.cfg.handover_min_m:
+            return []
+        cur_yaw = world._last_target[1] if world._last_target is not None else world.robot.ee_yaw()
+        return sample_min_jerk(cur, cur_yaw, [lift, above], world.cfg.control_hz)
+
+    def _ground(self, ws: np.ndarray) -> None:
+        """Reference render + (BrickCraft) segmentation, ECC alignment and tracker start on frame ``ws``."""
+        from brickcraft.perception.render import ReferenceRenderer, RenderConfig
+
+        step = self._step
+        h, w = ws.shape[:2]
+        with ReferenceRenderer(RenderConfig(width=w, height=h)) as r:
+            self.reference = r.render_plan_step(step)
+        tau = np.asarray(step.tau.paper(), dtype=np.int64)
+        if self.variant == "gi_dp":
+            self.history.reset(goal_rgb=np.asarray(self.reference.rgb_after, dtype=np.uint8))
+            self.history.tau = None
+            self._grounded = True
+            return
+        from brickcraft.perception.alignment import align_reference
+        from brickcraft.perception.tracking import make_tracker
+
+        m0 = self._segment(ws)
+        g = align_reference(self.reference.mask_str, self.reference.mask_ref, m0.structure,
+                            ignore=m0.gripper | m0.target)
+        self.grounding = g
+        if not g.ok or float(g.score) < self.cfg.min_align_score:
+            raise PerceptionError(f"learned policy: grounding of step {getattr(step, 'step_id', '?')} failed: "
+                                  f"{g.reason or 'no reason given'} (ECC score {float(g.score):.3f})")
+        self._tracker = make_tracker(self.cfg.tracker, self._segment)
+        self._first_masks = self._tracker.reset(ws, g.mask_ref, m0)
+        self.history.reset(tau=tau)
+        self._grounded = True
+
+    def act(self, obs: Any) -> Action:
+        """One 10 Hz action from the current observation (predicts a new chunk when the queue is empty)."""
+        if self._done:
+            raise RuntimeError("learned policy: act() after done; call reset() for the next step")
+        if self._carry:
+            p, y, g, name = self._carry.popleft()
+            self.phase = name
+            self.handover_cycles += 1
+            return Action(np.asarray(p, dtype=float).copy(), float(y), float(g))
+        frames = obs.frames
+        missing = [v for v in self.views if v not in frames]
+        if missing:
+            raise KeyError(f"learned policy: observation lacks view(s) {missing}")
+        ws = np.asarray(frames["workspace"].rgb, dtype=np.uint8)
+        if not self._grounded:
+            self._ground(ws)
+            self.phase = "approach"
+        wrist = np.asarray(frames["wrist"].rgb, dtype=np.uint8)
+        proprio = np.asarray(obs.proprio.as_array(), dtype=np.float64)
+        self.manual = self._workspace_input(ws)
+        self.history.push(self.manual, wrist, proprio)
+        if not self._queue:
+            chunk = self.policy.predict_action(self.history.observation(), seed=self._next_seed())
+            self._queue.extend(np.asarray(chunk, dtype=np.float64)[: self.action_horizon])
+            self.chunks += 1
+        a = self._queue.popleft()
+        action = Action(np.asarray(a[:3], dtype=float), float(a[3]), float(np.clip(a[4], 0.0, 1.0)))
+        self._update_phase(action, proprio)
+        self.cycles += 1
+        if self.cycles >= self.cfg.max_cycles:
+            self._done = True
+        return action
+
+    # -- internals ---------------------------------------------------------------------------------------------
+    def _next_seed(self) -> int:
+        self._calls += 1
+        return self._rng_seed * 1_000_003 + self._calls
+
+    def _workspace_input(self, ws: np.ndarray) -> np.ndarray:
+        if self.variant == "gi_dp":
+            return ws
+        if self._first_masks is not None:  # the first observation is the frame grounded at reset
+            masks, self._first_masks = self._first_masks, None
+        else:
+            masks = self._tracker.update(ws)
+        from brickcraft.perception.overlay import overlay_bbox, overlay_dim
+
+        if self.cfg.overlay == "dim":
+            return overlay_dim(ws, masks, self.cfg.floor, self.cfg.ramp_px).rgb
+        return overlay_bbox(ws, masks, self.cfg.thickness).rgb
+
+    def _update_phase(self, action: Action, proprio: np.ndarray) -> None:
+        z = float(proprio[2])
+        if self._released_at is None:
+            if action.gripper < self.cfg.open_below:
+                self._released_at, self._release_z, self.phase = self.cycles, z, "release"
+            elif float(proprio[10]) >= self.cfg.press_force_n:
+                self.phase = "press"
+            return
+        self.phase = "retreat" if self.cycles > self._released_at else "release"
+        if z >= self._release_z + self.cfg.retreat_m or self.cycles - self._released_at >= self.cfg.retreat_cycles:
+            self._done = True
+
+
+def load_learned_policy(config: LearnedConfig, policy_overrides: dict | None = None) -> LearnedPolicy:
+    """Load ``config.checkpoint`` (refusing a config mismatch with ``CheckpointConfigMismatch``) and wrap it.
+
+    Also refuses a checkpoint whose recorded training overlay (``extra["overlay"]``) differs from
+    ``config.overlay`` for the BrickCraft variant.
+    """
+    import torch
+
+    from brickcraft.skills.diffusion import load_checkpoint
+
+    config.overlay = config.overlay.removeprefix("overlay.")
+    if not config.checkpoint:
+        raise ValueError("learned policy: no checkpoint given (set policy.checkpoint=path/to/policy.pt; "
+                         "recipes/train.yaml writes one)")
+    path = resolve_repo_path(config.checkpoint)
+    if not path.is_file():
+        raise FileNotFoundError(f"learned policy: no checkpoint at {config.checkpoint!r} (looked at {path})")
+    if config.num_threads > 0:
+        torch.set_num_threads(config.num_threads)
+    expected = expected_policy_config(config.preset, policy_overrides)
+    if expected is not None:  # the training seed is not part of what a recipe must match
+        from brickcraft.skills.diffusion import config_to_dict, read_checkpoint
+
+        expected = config_to_dict(expected)
+        expected["seed"] = read_checkpoint(path)["config"].get("seed", expected["seed"])
+    policy = load_checkpoint(path, expect_config=expected)
+    trained_overlay = (getattr(policy, "checkpoint_extra", {}) or {}).get("overlay")
+    if policy.config.variant == "brickcraft" and trained_overlay and trained_overlay != config.overlay:
+        raise ValueError(f"checkpoint {path} was trained on the manual_{trained_overlay} layer but the recipe "
+                         f"asks for overlay={config.overlay!r}; pass overlay={trained_overlay} or another checkpoint")
+    return LearnedPolicy(policy, config)

@@ -1,0 +1,84 @@
+"""Single-step skill trials with the learned policy (a small plumbing check, not the paper's evaluation).
+
+The trials use the demonstration setup (``brickcraft.data.collect``: same world/trial randomization, base
+structure built, target held above), with trial seeds drawn from ``seed`` so they differ from the collected
+ones. Run::
+
+    python -m brickcraft.skills.learned_trials --checkpoint outputs/train_small/policy.pt --split seen --per-case 1
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from dataclasses import asdict
+from typing import Any, Callable
+
+from brickcraft.skills.learned import LearnedConfig, LearnedPolicy, load_learned_policy
+
+
+def run_learned_trials(make_policy: Callable[[], LearnedPolicy], eval_dir: str = "designs/eval",
+                       split: str = "seen", skills: list[str] | None = None, per_case: int = 1, seed: int = 1000,
+                       image_size: int = 96, max_cycles: int = 200, limit: int = 0) -> list[dict[str, Any]]:
+    """One row per trial: case, skill, split, seed, success, failure, cycles, chunks, wall_s."""
+    from brickcraft.data.collect import DemoSettings, _configs, seen_cases, trial_seed
+    from brickcraft.sim.execute import run_skill_trial
+    from brickcraft.sim.trial import build_world, make_trial
+
+    world_cfg, trial_cfg, _, exec_cfg = _configs(DemoSettings(image_size=image_size, max_cycles=max_cycles))
+    cases = seen_cases(eval_dir, skills, split)
+    rows = []
+    for i, (case, _file) in enumerate(cases):
+        for k in range(per_case):
+            if limit and len(rows) >= limit:
+                return rows
+            s = trial_seed(seed, i, k)
+            step = case.plan_step()
+            world = build_world(make_trial(step.after, s, trial_cfg), world_cfg)
+            policy = make_policy()
+            t0 = time.perf_counter()
+            try:
+                r = run_skill_trial(world, step, policy, exec_cfg, s, case.name, case.skill, case.split)
+            finally:
+                world.close()
+            rows.append({"case": case.name, "skill": case.skill, "split": case.split, "seed": s,
+                         "success": bool(r.success), "failure": r.failure, "cycles": int(r.cycles),
+                         "chunks": policy.chunks, "wall_s": round(time.perf_counter() - t0, 2)})
+    return rows
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--checkpoint", required=True)
+    ap.add_argument("--preset", default="small")
+    ap.add_argument("--overlay", default="dim")
+    ap.add_argument("--split", default="seen")
+    ap.add_argument("--skills", nargs="*", default=None)
+    ap.add_argument("--per-case", type=int, default=1)
+    ap.add_argument("--limit", type=int, default=0, help="stop after this many trials (0 = all)")
+    ap.add_argument("--seed", type=int, default=1000)
+    ap.add_argument("--out", default="", help="write the rows and a summary as JSON here")
+    a = ap.parse_args(argv)
+    cfg = LearnedConfig(checkpoint=a.checkpoint, preset=a.preset, overlay=a.overlay)
+    load_learned_policy(cfg)  # fail fast on a bad checkpoint
+    rows = run_learned_trials(lambda: load_learned_policy(LearnedConfig(**asdict(cfg))), split=a.split,
+                              skills=a.skills, per_case=a.per_case, seed=a.seed, limit=a.limit)
+    n = len(rows)
+    ok = sum(r["success"] for r in rows)
+    fails: dict[str, int] = {}
+    for r in rows:
+        if r["failure"]:
+            fails[r["failure"]] = fails.get(r["failure"], 0) + 1
+    summary = {"trials": n, "success": ok, "success_rate": ok / n if n else 0.0, "failures": fails}
+    for r in rows:
+        print(json.dumps(r))
+    print(json.dumps(summary))
+    if a.out:
+        from pathlib import Path
+
+        Path(a.out).write_text(json.dumps({"summary": summary, "rows": rows}, indent=1))
+
+
+if __name__ == "__main__":
+    main()

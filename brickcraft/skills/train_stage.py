@@ -1,0 +1,143 @@
+"""Training the diffusion policy from an episode store (domain side of the ``train.diffusion`` stage).
+
+:func:`train_from_store` builds the training set from an :class:`~brickcraft.data.store.EpisodeStore`
+(``manual_<overlay>`` layer as the workspace view for BrickCraft; raw frames + goal images for GI-DP), builds
+the policy from a preset (+ overrides), and runs :func:`~brickcraft.skills.diffusion.train_policy` with
+resume from ``<out>/checkpoints/latest.pt`` when it exists. The checkpoint's ``extra`` records the exact
+command line, the seed, the overlay and the store it was trained on.
+"""
+
+from __future__ import annotations
+
+import shlex
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Iterable
+
+from brickcraft.skills.learned import expected_policy_config
+
+
+@dataclass
+class TrainSettings:
+    """What to train and how long.
+
+    Attributes:
+        preset: policy preset: ``small`` | ``resnet18`` (BrickCraft) | ``gi_dp`` | ``gi_dp_resnet18``.
+        policy: nested overrides of the preset's config (e.g. ``{unet: {down_dims: [64, 128, 256]}}``).
+        overlay: ``dim`` | ``bbox``: BrickCraft trains on the ``manual_<overlay>`` layer.
+        goal: GI-DP goal images: ``mix`` (rendered for even, real for odd episodes, as the paper) |
+            ``rendered`` | ``real``.
+        skills: skills to train on ([] = all).
+        split: demonstration split.
+        steps, batch_size, lr, warmup_steps, grad_clip: optimisation (``TrainConfig``).
+        checkpoint_every, plot_every: periodic ``checkpoints/latest.pt`` / ``loss_curve.png``.
+        num_threads: torch threads (1 on a shared machine).
+        resume: continue from ``<out>/checkpoints/latest.pt`` when present.
+    """
+
+    preset: str = "small"
+    policy: dict = field(default_factory=dict)
+    overlay: str = "dim"
+    goal: str = "mix"
+    skills: list = field(default_factory=list)
+    split: str = "seen"
+    steps: int = 20000
+    batch_size: int = 64
+    lr: float = 1e-4
+    warmup_steps: int = 500
+    grad_clip: float = 1.0
+    checkpoint_every: int = 1000
+    plot_every: int = 1000
+    num_threads: int = 1
+    resume: bool = True
+
+
+@dataclass
+class TrainOutcome:
+    """What :func:`train_from_store` produced."""
+
+    checkpoint: Path
+    loss_curve_png: Path
+    steps: int
+    final_loss: float
+    samples_per_s: float
+    wall_s: float
+    num_episodes: int
+    resumed_from_step: int
+
+
+def command_line() -> str:
+    """The current process's command line, shell-quoted (recorded in checkpoints)."""
+    argv = list(sys.argv)
+    if argv:
+        argv[0] = Path(argv[0]).name
+    return " ".join(shlex.quote(a) for a in argv)
+
+
+def load_dataset(store: Any, s: TrainSettings, variant: str):
+    """The store's episodes as an ``EpisodeDataset`` for ``variant`` (``brickcraft`` | ``gi_dp``)."""
+    skills = list(s.skills) or None
+    s.overlay = s.overlay.removeprefix("overlay.")  # a style name or the overlay group's stage name
+    if variant == "gi_dp":
+        return store.as_training_dataset(skills, s.split, workspace="raw", goal=s.goal)
+    if s.overlay not in ("dim", "bbox"):
+        raise ValueError(f"train: overlay must be 'dim' or 'bbox', got {s.overlay!r}")
+    return store.as_training_dataset(skills, s.split, workspace=f"manual_{s.overlay}")
+
+
+def train_from_store(store: Any, s: TrainSettings, out_dir: str | Path, seed: int = 0,
+                     wrap_steps: Callable[[range], Iterable[int]] | None = None,
+                     progress: Callable[[int, int, float], None] | None = None,
+                     command: str | None = None) -> TrainOutcome:
+    """Train a policy on ``store`` into ``out_dir`` (``policy.pt``, ``checkpoints/latest.pt``, ``loss_curve.png``).
+
+    ``policy.pt`` is written without the optimiser and LR-schedule state (inference only, about half the size);
+    ``checkpoints/latest.pt`` keeps them for resuming.
+
+    Args:
+        store: an ``EpisodeStore`` (augmented for BrickCraft).
+        s: settings.
+        out_dir: output folder; a ``checkpoints/latest.pt`` there is resumed when ``s.resume``.
+        seed: policy init + training randomness.
+        wrap_steps: progress-bar wrapper of the step range (``ctx.progress``).
+        progress: per-step callback (step, total, loss).
+        command: recorded in the checkpoint (default: this process's command line).
+    """
+    from brickcraft.skills.diffusion import DiffusionPolicy, TrainConfig, read_checkpoint, train_policy
+
+    out = Path(out_dir)
+    cfg = expected_policy_config(s.preset, s.policy)
+    cfg.seed = int(seed)
+    dataset = load_dataset(store, s, cfg.variant)
+    tc = TrainConfig(steps=s.steps, batch_size=s.batch_size, lr=s.lr, warmup_steps=s.warmup_steps,
+                     grad_clip=s.grad_clip, seed=int(seed), checkpoint_every=s.checkpoint_every,
+                     plot_every=s.plot_every, num_threads=s.num_threads)
+    policy = DiffusionPolicy(cfg)
+    latest = out / "checkpoints" / "latest.pt"
+    resume = latest if s.resume and latest.is_file() else None
+    start = int(read_checkpoint(resume)["extra"].get("step", 0)) if resume is not None else 0
+    info = {"command": command if command is not None else command_line(), "seed": int(seed),
+            "preset": s.preset, "overlay": s.overlay if cfg.variant == "brickcraft" else "",
+            "goal": s.goal if cfg.variant == "gi_dp" else "", "store": str(getattr(store, "root", store)),
+            "skills": list(s.skills), "split": s.split, "num_episodes": len(dataset)}
+    _patch_extra(policy, info)
+    t0 = time.perf_counter()
+    r = train_policy(policy, dataset, tc, out, progress=progress, resume_from=resume, wrap_steps=wrap_steps)
+    wall = time.perf_counter() - t0
+    # the final policy.pt drops the optimiser / LR state (half the file); checkpoints/latest.pt keeps it for resume
+    slim = {k: v for k, v in read_checkpoint(r.checkpoint)["extra"].items() if k not in ("optimizer", "lr_schedule")}
+    policy.save_checkpoint(r.checkpoint, slim)
+    final = float(sum(r.losses[-50:]) / len(r.losses[-50:])) if r.losses else float("nan")
+    return TrainOutcome(r.checkpoint, r.loss_curve_png, r.steps, final, r.samples_per_s, wall, len(dataset), start)
+
+
+def _patch_extra(policy: Any, info: dict) -> None:
+    """Make every checkpoint this policy writes carry ``info`` in its ``extra`` (command, seed, overlay...)."""
+    save = policy.save_checkpoint
+
+    def save_with_info(path, extra=None):
+        return save(path, {**(extra or {}), **info})
+
+    policy.save_checkpoint = save_with_info

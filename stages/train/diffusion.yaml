@@ -1,0 +1,18 @@
+# Train a diffusion policy on an episode store (brickcraft.skills.train_stage, docs/learned.md).
+_stage_: train.diffusion
+preset: small          # small | resnet18 (BrickCraft) | gi_dp | gi_dp_resnet18 (recipes/train.yaml: from policy=)
+policy: {}             # nested overrides of the preset, e.g. {unet: {down_dims: [64, 128, 256]}}
+overlay: dim           # BrickCraft trains on the manual_<overlay> layer (dim | bbox)
+goal: mix              # GI-DP goal images: mix (rendered even / real odd episodes) | rendered | real
+skills: []             # [] = all skills in the store
+split: seen
+steps: 20000
+batch_size: 64
+lr: 0.0001
+warmup_steps: 500
+grad_clip: 1.0
+checkpoint_every: 1000 # checkpoints/latest.pt (resume point)
+plot_every: 1000       # loss_curve.png
+num_threads: 1         # torch threads (1 on the shared 2-core machine)
+resume: true           # continue from <out>/checkpoints/latest.pt when present
+out: ""                # training folder ("" = the node's run folder)

@@ -1,0 +1,220 @@
+"""The learned-skill plumbing: closed-loop adapter in a real world, the train stage, checkpoint/recipe checks."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from brickcraft.data.store import EpisodeStore
+from brickcraft.engine.context import make_context
+from brickcraft.sim.world import Action
+from brickcraft.skills.diffusion import CheckpointConfigMismatch, DiffusionPolicy, read_checkpoint
+from brickcraft.skills.learned import LearnedConfig, LearnedPolicy, expected_policy_config, load_learned_policy
+from brickcraft.skills.stages import DiffusionPolicyStage, GIDPPolicyStage, TrainDiffusionStage
+
+IMG = 24
+#: Overrides of the ``small`` preset that make a policy train in well under a second per step.
+TINY = {"encoder": {"resize": IMG, "crop": IMG, "shift_px": 2, "feature_dim": 16, "channels": [8, 16],
+                    "strides": [2, 2], "keypoints": 8},
+        "unet": {"down_dims": [16, 32], "kernel_size": 3, "n_groups": 4, "step_embed_dim": 16}}
+
+
+@pytest.fixture(autouse=True)
+def _one_thread():
+    prev = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(prev)
+
+
+def _synthetic_store(root: Path, episodes: int = 2, steps: int = 12) -> EpisodeStore:
+    store = EpisodeStore.create(root, (IMG, IMG))
+    rng = np.random.default_rng(0)
+    for ep in range(episodes):
+        img = rng.integers(0, 255, (steps, IMG, IMG, 3), dtype=np.uint8)
+        proprio = rng.normal(0, 0.01, (steps, 11)).astype(np.float32)
+        proprio[:, 3:7] = [1.0, 0.0, 0.0, 0.0]
+        action = np.c_[np.linspace(0.3, 0.35, steps)[:, None].repeat(3, 1), np.zeros(steps),
+                       np.ones(steps)].astype(np.float32)
+        store.write_episode(ep, {"ws_rgb": img, "wrist_rgb": img[:, ::-1].copy(), "proprio": proprio,
+                                 "action": action, "tau": np.array([0, 0, 1, 0, 0, 0])},
+                            {"skill": "stack", "split": "seen", "success": True, "seed": ep, "case": f"c{ep}"})
+        store.write_layer(ep, "manual_dim", {"manual_rgb": img // 2, "grounded": np.array(True),
+                                             "goal_rgb": img[-1]}, {"overlay": "dim"})
+    return store
+
+
+def test_train_stage_writes_a_checkpoint_that_policy_diffusion_loads(tmp_path):
+    store = _synthetic_store(tmp_path / "store")
+    stage = TrainDiffusionStage(TrainDiffusionStage.Config(policy=TINY, steps=3, batch_size=4, warmup_steps=1,
+                                                           checkpoint_every=2, plot_every=0))
+    ctx = make_context("train", seed=5, run_dir=tmp_path / "run")
+    out = stage.run(ctx, store=store)
+    ckpt = Path(out["checkpoint"])
+    assert ckpt.is_file() and (ckpt.parent / "loss_curve.png").is_file()
+    assert (ckpt.parent / "checkpoints" / "latest.pt").is_file()
+    m = out["metrics"]
+    assert m["train/steps"] == 3 and m["train/episodes"] == 2 and math.isfinite(m["train/final_loss"])
+    assert m["train/samples_per_s"] > 0
+    extra = read_checkpoint(ckpt)["extra"]
+    assert extra["seed"] == 5 and extra["overlay"] == "dim" and extra["step"] == 3 and extra["command"]
+    assert extra["store"] == str(store.root)
+    assert "optimizer" not in extra and "optimizer" in read_checkpoint(ckpt.parent / "checkpoints" / "latest.pt")["extra"]
+    pol = DiffusionPolicyStage(DiffusionPolicyStage.Config(checkpoint=str(ckpt), policy=TINY)).run(ctx)["policy"]
+    assert isinstance(pol, LearnedPolicy) and pol.variant == "brickcraft"
+    assert pol.views == ("workspace", "wrist")
+    assert pol.policy.config.seed == 5
+    # resume: more steps into the same folder continue from latest.pt
+    stage2 = TrainDiffusionStage(TrainDiffusionStage.Config(policy=TINY, steps=5, batch_size=4, warmup_steps=1,
+                                                            plot_every=0, out=str(ckpt.parent)))
+    m2 = stage2.run(ctx, store=store)["metrics"]
+    assert m2["train/resumed_from_step"] == 3 and m2["train/steps"] == 5
+
+
+def test_mismatched_checkpoint_or_overlay_is_refused(tmp_path):
+    cfg = expected_policy_config("small", TINY)
+    pol = DiffusionPolicy(cfg)
+    pol.fit_normalizers(np.random.default_rng(0).normal(size=(20, 5)), np.random.default_rng(1).normal(size=(20, 11)))
+    path = pol.save_checkpoint(tmp_path / "p.pt", {"overlay": "dim"})
+    with pytest.raises(CheckpointConfigMismatch, match="differing keys: .*encoder"):
+        DiffusionPolicyStage(DiffusionPolicyStage.Config(checkpoint=str(path))).run(None)  # recipe: full small
+    with pytest.raises(CheckpointConfigMismatch, match="variant"):
+        GIDPPolicyStage(GIDPPolicyStage.Config(checkpoint=str(path), policy=TINY)).run(None)
+    with pytest.raises(ValueError, match="manual_dim layer but the recipe asks for overlay='bbox'"):
+        load_learned_policy(LearnedConfig(checkpoint=str(path), overlay="bbox"), TINY)
+    with pytest.raises(FileNotFoundError, match="no checkpoint"):
+        load_learned_policy(LearnedConfig(checkpoint=str(tmp_path / "missing.pt")))
+    assert load_learned_policy(LearnedConfig(checkpoint=str(path), preset="")).variant == "brickcraft"
+
+
+def _trial_world():
+    from brickcraft.data.collect import DemoSettings, _configs, seen_cases
+    from brickcraft.sim.execute import hold_in_hand
+    from brickcraft.sim.trial import build_world, make_trial
+
+    world_cfg, trial_cfg, _, _ = _configs(DemoSettings())
+    case, _ = seen_cases("designs/eval", ["stack"])[0]
+    step = case.plan_step()
+    world = build_world(make_trial(step.after, 7, trial_cfg), world_cfg)
+    for b in step.before:
+        world.add_brick(b, locked=True)
+    hold_in_hand(world, step.tgt)
+    world.settle(1)
+    return world, step
+
+
+def test_adapter_runs_closed_loop_until_the_cycle_limit(tmp_path):
+    world, step = _trial_world()
+    try:
+        ee, _ = world.robot.ee_pose()
+        rng = np.random.default_rng(0)
+        # normalizer ranges around the current pose; gripper always closed (a constant dim: never releases)
+        actions = np.c_[ee + rng.uniform(-0.005, 0.005, (40, 3)), rng.uniform(-0.1, 0.1, 40), np.ones(40)]
+        pol = DiffusionPolicy(expected_policy_config("small", TINY))
+        pol.fit_normalizers(actions, np.c_[actions[:, :3], np.tile([1, 0, 0, 0], (40, 1)), rng.normal(size=(40, 4))])
+        path = pol.save_checkpoint(tmp_path / "untrained.pt", {"overlay": "dim"})
+        learned = load_learned_policy(LearnedConfig(checkpoint=str(path), max_cycles=10), TINY)
+        learned.reset(step, world)
+        assert learned.grounding is not None and learned.grounding.ok
+        cycles = 0
+        while not learned.done:
+            obs = world.observe(learned.views)
+            a = learned.act(obs)
+            assert isinstance(a, Action) and a.pos_m.shape == (3,) and np.all(np.isfinite(a.pos_m))
+            assert isinstance(a.yaw_rad, float) and a.gripper == pytest.approx(1.0, abs=1e-5)
+            assert np.all(np.abs(a.pos_m - ee) < 0.006)  # inside the fitted range
+            assert learned.manual.shape == (96, 96, 3) and learned.manual.dtype == np.uint8
+            assert learned.phase in ("approach", "press")
+            world.step(a)
+            cycles += 1
+            assert cycles <= 10
+        assert learned.handover_cycles == 0  # the trial starts where the demonstrations do: no carry
+        assert cycles == 10 and learned.chunks == 2  # 8 actions per chunk, then a second chunk
+        with pytest.raises(RuntimeError, match="after done"):
+            learned.act(world.observe(learned.views))
+    finally:
+        world.close()
+
+
+class _FakeObs:
+    def __init__(self, z: float, fz: float = 0.0):
+        rgb = np.zeros((IMG, IMG, 3), np.uint8)
+        self.frames = {"workspace": type("F", (), {"rgb": rgb})(), "wrist": type("F", (), {"rgb": rgb})()}
+        p = np.r_[0.3, 0.0, z, 1, 0, 0, 0, 0.01, 0, 0, fz]
+        self.proprio = type("P", (), {"as_array": lambda self_: p})()
+
+
+class _ScriptedNet:
+    """Stands in for DiffusionPolicy: returns a scripted chunk queue (closed, closed, ..., then open)."""
+
+    def __init__(self, chunks):
+        from brickcraft.skills.diffusion.config import small_config
+
+        self.config = small_config(variant="gi_dp")
+        self.chunks = list(chunks)
+
+    def predict_action(self, obs, seed=None):
+        assert obs["ws_rgb"].shape[0] == 2 and "goal_rgb" in obs and "tau" not in obs
+        return self.chunks.pop(0)
+
+
+def test_done_after_release_and_retreat():
+    closed = np.tile([0.3, 0.0, 0.1, 0.0, 1.0], (8, 1))
+    opened = np.tile([0.3, 0.0, 0.1, 0.0, 0.0], (8, 1))
+    lp = LearnedPolicy(_ScriptedNet([closed, opened, opened]), LearnedConfig(retreat_m=0.02, retreat_cycles=50))
+    lp.history.reset(goal_rgb=np.zeros((IMG, IMG, 3), np.uint8))
+    lp._queue.clear()
+    lp._grounded, lp.phase = True, "approach"
+    for _ in range(8):
+        lp.act(_FakeObs(0.10, fz=12.0))
+    assert lp.phase == "press" and not lp.done
+    lp.act(_FakeObs(0.10))  # first open command: the release
+    assert lp.phase == "release" and not lp.done
+    for z in (0.105, 0.11, 0.115):
+        lp.act(_FakeObs(z))
+        assert lp.phase == "retreat" and not lp.done
+    lp.act(_FakeObs(0.121))  # 2 cm above the release height
+    assert lp.done
+
+
+def test_handover_carries_the_picked_brick_above_the_target_then_grounds(tmp_path):
+    """Long-horizon start: after the pick (above the feeder) the adapter first carries the brick to where the
+    demonstrations start, then grounds the step on that frame and runs the network."""
+    from brickcraft.bricks.io import load_design
+    from brickcraft.reasoning.planner import plan_assembly
+    from brickcraft.sim.trial import TrialConfig, build_world, make_trial
+    from brickcraft.sim.world import WorldConfig
+    from brickcraft.skills.pick import PickConfig, pick
+
+    plan = plan_assembly(load_design("designs/pyramid.yaml"))
+    # no distractors: this checks the carry + deferred grounding, not segmentation robustness
+    world = build_world(make_trial(plan.structure, 3, TrialConfig(distractors=(0, 0))), WorldConfig())
+    try:
+        world.add_brick(plan.steps[0].tgt, locked=True)
+        step = plan.steps[1]
+        world.spawn_at_feeder(step.tgt)
+        assert pick(world, step.tgt.id, PickConfig(), np.random.default_rng(0)).ok
+        ee0, _ = world.robot.ee_pose()
+        pol = DiffusionPolicy(expected_policy_config("small", TINY))
+        a = np.c_[np.tile(ee0, (30, 1)), np.zeros(30), np.ones(30)]
+        pol.fit_normalizers(a, np.c_[a[:, :3], np.tile([1, 0, 0, 0], (30, 1)), np.zeros((30, 4))])
+        learned = LearnedPolicy(pol, LearnedConfig(max_cycles=2))
+        learned.reset(step, world)
+        assert learned.phase == "lift" and learned.grounding is None  # grounding waits for the carry
+        assert learned.carrying
+        while learned.carrying:
+            world.step(learned.act(world.observe(learned.views)))
+            assert learned.handover_cycles < 200 and learned.phase in ("lift", "above")
+        from brickcraft.skills.scripted import ScriptedExpert
+
+        above = ScriptedExpert().waypoints(step, world)[1].pos_m
+        ee1, _ = world.robot.ee_pose()
+        assert np.linalg.norm(ee1 - above) < 0.02 < np.linalg.norm(ee0 - above)
+        learned.act(world.observe(learned.views))  # first learned cycle: grounds on this frame, one chunk
+        assert learned.grounding is not None and learned.grounding.ok and learned.chunks == 1
+    finally:
+        world.close()
