@@ -22,6 +22,8 @@ run: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/brickcraft run recipes/bench_planner.yaml
+	$(BIN)/brickcraft run recipes/bench_sim.yaml
+	$(BIN)/brickcraft run recipes/bench_perception.yaml
 
 clean:
 	rm -rf $(VENV) outputs .pytest_cache
