@@ -1,19 +1,26 @@
 """Planner benchmark: median plan time for the paper's four structures and random structures of growing size
 (general T), and stability-LP time against structure size. Run ``python -m brickcraft.reasoning.bench`` or the
-``bench.planner`` stage (``recipes/bench_planner.yaml``).
+``bench.planner`` stage (``recipes/bench_planner.yaml``). ``--baseline FILE`` also times the ``analyze_stability``
+of another version of ``stability.py`` (e.g. ``git show HEAD:brickcraft/reasoning/stability.py > /tmp/old.py``)
+on the same structures in the same run, interleaved, for before/after comparisons.
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import statistics
+import sys
 import time
 from pathlib import Path
 from typing import Any, Callable, Sequence
+from unittest import mock
 
 from brickcraft.bricks.io import load_design
+from brickcraft.bricks.model import Structure
 from brickcraft.reasoning.config import PlannerConfig
 from brickcraft.reasoning.generate import random_structure
+from brickcraft.reasoning import planner as _planner
 from brickcraft.reasoning.planner import plan_assembly
 from brickcraft.reasoning.stability import analyze_stability
 
@@ -35,37 +42,74 @@ def _median_time(fn: Callable[[], Any], repeats: int) -> tuple[float, float]:
     return statistics.median(wall), statistics.median(cpu)
 
 
+def _load_baseline(path: Path) -> Callable:
+    """``analyze_stability`` of the stability module in the file ``path``."""
+    spec = importlib.util.spec_from_file_location("_stability_baseline", path)
+    if spec is None or spec.loader is None:
+        raise ValueError(f"--baseline {path}: not a Python file")
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = mod  # dataclasses look their module up there
+    spec.loader.exec_module(mod)
+    if not hasattr(mod, "analyze_stability"):
+        raise ValueError(f"--baseline {path}: no analyze_stability in it")
+    return mod.analyze_stability
+
+
+def _fresh(s: Structure) -> Structure:
+    """An equal structure that is a new object, so no per-structure cache can answer a timed call."""
+    return Structure(tuple(s.bricks), s.baseplate, s.name)
+
+
 def run_benchmark(sizes: Sequence[int] = (25, 50, 100, 200), stability_sizes: Sequence[int] = (10, 20, 50, 100, 200),
                   repeats: int = 3, seed: int = 0, designs_dir: Path | None = None,
-                  progress: Callable | None = None) -> tuple[str, dict[str, float]]:
-    """Measure; returns (markdown table, flat metrics)."""
+                  progress: Callable | None = None, baseline: Path | None = None) -> tuple[str, dict[str, float]]:
+    """Measure; returns (markdown table, flat metrics).
+
+    Args:
+        baseline: a ``stability.py`` file of another version to time beside the current one: its\n            ``analyze_stability`` is timed on the same structures and swapped into the planner for extra plan rows.
+    """
     designs_dir = designs_dir or _ROOT / "designs"
     wrap = progress or (lambda it, **kw: it)
-    rows: list[tuple[str, int, str, float]] = []
+    rows: list[tuple[str, int, str, float, float]] = []
     metrics: dict[str, float] = {}
+    base_fn = _load_baseline(Path(baseline)) if baseline is not None else None
+    variants = [("", None)] + ([(" (baseline stability)", base_fn)] if base_fn is not None else [])
+
+    def plan_time(s: Structure, cfg: PlannerConfig, fn: Callable | None) -> tuple[float, float]:
+        if fn is None:
+            return _median_time(lambda: plan_assembly(s, cfg), repeats)
+        with mock.patch.object(_planner, "analyze_stability", fn):  # the planner's own stability calls
+            return _median_time(lambda: plan_assembly(s, cfg), repeats)
+
     paper_cfg = PlannerConfig()
     for name in wrap(PAPER, desc="paper structures"):
         s = load_design(designs_dir / f"{name}.yaml")
-        t, c = _median_time(lambda: plan_assembly(s, paper_cfg), repeats)
-        rows.append((name, len(s), "paper", t, c))
-        metrics[f"plan_s_{name}"] = t
+        for label, fn in variants:
+            t, c = plan_time(s, paper_cfg, fn)
+            rows.append((name + label, len(s), "paper", t, c))
+            metrics[f"{'baseline_' if label else ''}plan_s_{name}"] = t
     gen_cfg = PlannerConfig(skills="general", camera_anchor="baseplate")
     structures = {}
     for n in wrap(sorted(set(sizes) | set(stability_sizes)), desc="random structures"):
         structures[n] = random_structure(n, seed + n, gen_cfg)
     for n in wrap(list(sizes), desc="plan random"):
-        s = structures[n]
-        t, c = _median_time(lambda: plan_assembly(s, gen_cfg), repeats)
-        rows.append((f"random {n}", n, "general", t, c))
-        metrics[f"plan_s_random_{n}"] = t
+        for label, fn in variants:
+            t, c = plan_time(structures[n], gen_cfg, fn)
+            rows.append((f"random {n}{label}", n, "general", t, c))
+            metrics[f"{'baseline_' if label else ''}plan_s_random_{n}"] = t
     stab_rows = []
+    fns = {"": analyze_stability}
+    if base_fn is not None:
+        fns["baseline "] = base_fn
     for n in wrap(list(stability_sizes), desc="stability"):
         s = structures[n]
-        t, c = _median_time(lambda: analyze_stability(s), max(repeats, 5) * 4)
-        tv, cv = _median_time(lambda: analyze_stability(s, verdict_only=True), max(repeats, 5) * 4)
-        stab_rows.append((n, t, c, tv, cv))
-        metrics[f"stability_ms_{n}"] = t * 1000
-        metrics[f"stability_verdict_ms_{n}"] = tv * 1000
+        for label, fn in fns.items():
+            t, c = _median_time(lambda: fn(_fresh(s)), max(repeats, 5) * 4)
+            tv, cv = _median_time(lambda: fn(_fresh(s), verdict_only=True), max(repeats, 5) * 4)
+            stab_rows.append((f"{label}{n}", t, c, tv, cv))
+            key = "baseline_" if label else ""
+            metrics[f"{key}stability_ms_{n}"] = t * 1000
+            metrics[f"{key}stability_verdict_ms_{n}"] = tv * 1000
     md = ["| structure | bricks | skill set | median plan time, wall (s) | CPU (s) |", "|---|---:|---|---:|---:|"]
     md += [f"| {r[0]} | {r[1]} | {r[2]} | {r[3]:.3f} | {r[4]:.3f} |" for r in rows]
     md += ["", "| bricks | stability LP, min-max with stress: wall (ms) | CPU (ms) | verdict only: wall (ms) | CPU (ms) |",
@@ -73,6 +117,34 @@ def run_benchmark(sizes: Sequence[int] = (25, 50, 100, 200), stability_sizes: Se
     md += [f"| {n} | {t * 1000:.2f} | {c * 1000:.2f} | {tv * 1000:.2f} | {cv * 1000:.2f} |"
            for n, t, c, tv, cv in stab_rows]
     return "\n".join(md) + "\n", metrics
+
+
+SOLVER_VARIANTS: dict[str, dict[str, Any]] = {
+    "dual simplex, no presolve (default)": {},
+    "dual simplex, presolve": {"presolve": "on"},
+    "primal simplex, no presolve": {"simplex_strategy": 4},
+    "interior point, no presolve": {"solver": "ipm"},
+    "dual simplex, no presolve, no scaling": {"simplex_scale_strategy": 0},
+}
+
+
+def solver_variants(sizes: Sequence[int] = (20, 100, 200), repeats: int = 40, seed: int = 0) -> str:
+    """Markdown table: stability-LP time (wall / CPU, ms) per HiGHS setting on random walls of ``sizes``."""
+    from brickcraft.reasoning.lp_solve import highs_settings
+
+    cfg = PlannerConfig(skills="general", camera_anchor="baseplate")
+    walls = {n: random_structure(n, seed + n, cfg) for n in sizes}
+    head = " | ".join(f"{n}: min-max | {n}: verdict" for n in sizes)
+    md = [f"| HiGHS setting (ms wall / CPU) | {head} |", "|---|" + "---:|" * (2 * len(sizes))]
+    for name, kw in SOLVER_VARIANTS.items():
+        cells = []
+        with highs_settings(**kw):
+            for s in walls.values():
+                for vo in (False, True):
+                    t, c = _median_time(lambda: analyze_stability(_fresh(s), verdict_only=vo), repeats)
+                    cells.append(f"{t * 1000:.2f} / {c * 1000:.2f}")
+        md.append(f"| {name} | " + " | ".join(cells) + " |")
+    return "\n".join(md) + "\n"
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -83,8 +155,14 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", default=None)
+    p.add_argument("--baseline", default=None, help="another stability.py to time beside the current one")
+    p.add_argument("--solver-variants", action="store_true",
+                   help="only compare HiGHS settings on the stability LP (sizes from --stability-sizes)")
     a = p.parse_args(argv)
-    md, _ = run_benchmark(a.sizes, a.stability_sizes, a.repeats, a.seed)
+    if a.solver_variants:
+        print(solver_variants(a.stability_sizes, max(a.repeats, 5) * 8, a.seed))
+        return 0
+    md, _ = run_benchmark(a.sizes, a.stability_sizes, a.repeats, a.seed, baseline=a.baseline)
     print(md)
     if a.out:
         from brickcraft.bricks.io import atomic_write_text
