@@ -3,12 +3,22 @@
 #   brickcraft run recipes/castle.yaml                       # one seeded trial (placement, camera, light)
 #   brickcraft run recipes/castle.yaml seed=3 policy=scripted
 #   brickcraft run recipes/castle.yaml -m seed=0,1,2,3,4,5   # six trials, one run folder each
+# Execution by pixels (docs/pixels.md): each step is grounded in the workspace image (U-Net segmentation, ECC
+# alignment), tracked every control cycle (situated manual in run.rrd, sheets/step_XX.png per step) and checked
+# by the visual post-condition, which decides the retries. Swap any part:
+#   brickcraft run recipes/castle.yaml segmentation=oracle tracking=oracle verification=oracle  # simulator state
+#   brickcraft run recipes/castle.yaml segmentation=color tracking=flow overlay=bbox
 # pyramid.yaml, stairs.yaml and house.yaml reuse this recipe with another design.
 defaults:
   - reasoning: paper
   - policy: scripted
   - pick: pose
   - sim: execute_plan
+  - segmentation: unet
+  - alignment: ecc
+  - tracking: reseg
+  - overlay: dim
+  - verification: visual
   - _self_
 
 name: castle
@@ -20,4 +30,10 @@ pipeline:
   plan: {uses: reasoning, in: {structure: load.structure}}
   policy: {uses: policy}
   pick: {uses: pick}
-  execute: {uses: sim, in: {plan: plan.plan, policy: policy.policy, pick: pick.pick}}
+  perception:
+    stage: perception.pipeline
+    config: {segmentation: "${segmentation}", alignment: "${alignment}", tracking: "${tracking}",
+             overlay: "${overlay}", verification: "${verification}", track_every: 1,
+             unet_checkpoint: unet_seg_grey.pt}  # the U-Net fine-tuned with grey bricks (docs/pixels.md)
+  execute: {uses: sim, in: {plan: plan.plan, policy: policy.policy, pick: pick.pick,
+                            perception: perception.perception}}

@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass, field, fields
 from typing import Any
 
 from brickcraft.engine.stage import Stage, register
 from brickcraft.perception.alignment import AlignConfig, align_reference
 from brickcraft.perception.overlay import overlay_bbox, overlay_dim, overlay_none
+from brickcraft.perception.pipeline import PerceptionConfig, perception_config
 from brickcraft.perception.render import ReferenceRenderer, RenderConfig
 from brickcraft.perception.segmentation import ColorConfig, segment_color, segment_oracle
 from brickcraft.perception.tracking import TrackConfig, make_tracker
@@ -398,3 +399,47 @@ class PerceptionEvalStage(Stage):
             ctx.add_metrics(_flat(f"{c.what}.{c.segmenter}", {k: v for k, v in rep.items()
                                                               if k not in ("n", "seed")}, {}))
         return {"report": rep}
+
+
+# --- execution by pixels -------------------------------------------------------------------------------------------
+@dataclass
+class PipelineStageConfig:
+    """The five perception groups' selected options (``_stage_`` + fields each; {} = the default option) and
+    ``track_every`` (track + overlay every N control cycles) / ``sheets`` (per-step picture sheets) /
+    ``unet_checkpoint`` (weights for ``segmentation=unet`` when its option leaves ``checkpoint`` empty: a path or
+    a file name in ``brickcraft/perception/weights/``)."""
+
+    segmentation: dict = field(default_factory=dict)
+    alignment: dict = field(default_factory=dict)
+    tracking: dict = field(default_factory=dict)
+    overlay: dict = field(default_factory=dict)
+    verification: dict = field(default_factory=dict)
+    track_every: int = 1
+    sheets: bool = True
+    unet_checkpoint: str = ""
+
+    def __post_init__(self) -> None:
+        for g in ("segmentation", "alignment", "tracking", "overlay", "verification"):
+            v = getattr(self, g)
+            setattr(self, g, dict(v) if v else {})
+        # builds (and so checks) every group's option name and keys: unknown ones fail validation
+        self.built = perception_config(self.segmentation, self.alignment, self.tracking, self.overlay,
+                                       self.verification, track_every=self.track_every, sheets=self.sheets,
+                                       unet_checkpoint=self.unet_checkpoint)
+
+
+@register("perception.pipeline")
+class PerceptionPipelineStage(Stage):
+    """The perception pipeline's configuration (segmentation, alignment, tracking, overlay, verification) for
+    ``sim.execute_plan``'s ``perception`` input; the executor builds the live pipeline in its own world."""
+
+    version = "1"
+    seeded = False
+    outputs = {"perception": PerceptionConfig}
+    Config = PipelineStageConfig
+
+    def run(self, ctx: Any) -> dict[str, Any]:
+        log = _log(ctx)
+        if log is not None:
+            log.info("perception: %s", self.config.built.label)
+        return {"perception": self.config.built}

@@ -104,9 +104,26 @@ def _run_policy(world, step, policy, max_cycles: int, on_cycle: Callable | None)
     return cycles, lost, coll
 
 
+def _then(first: Callable, second: Callable | None) -> Callable:
+    """One ``on_cycle`` hook: ``first`` (perception tracking) then ``second`` (e.g. a recorder), if any."""
+    if second is None:
+        return first
+
+    def both(*args) -> None:
+        first(*args)
+        second(*args)
+
+    return both
+
+
 def run_step(world, step, policy, cfg: ExecConfig | None = None, rng: np.random.Generator | None = None,
-             on_cycle: Callable | None = None, start_held: bool = False) -> StepResult:
+             on_cycle: Callable | None = None, start_held: bool = False, perception=None) -> StepResult:
     """Pick the step's brick (unless ``start_held``), run the assembly policy, check ground truth, retry.
+
+    ``perception`` (optional, e.g. :class:`brickcraft.perception.pipeline.PerceptionPipeline`): its
+    ``before_skill(world, step)`` grounds the step and checks the pre-condition (raising ``PerceptionError``),
+    its ``on_cycle`` hook tracks every control cycle (called before ``on_cycle``), and its ``after_skill(world, step, truth_failure) -> bool`` (the visual post-condition) decides the retry;
+    ground truth still gives the step's success and failure class.
 
     On a failed post-condition the brick is picked again from wherever it lies (lifting it off a wrong pose
     breaks its lock) and the policy runs again, up to ``cfg.retries`` times. A disturbed earlier brick
@@ -143,28 +160,36 @@ def run_step(world, step, policy, cfg: ExecConfig | None = None, rng: np.random.
                     world.remove_brick(tgt.id)  # out of the workspace: the feeder supplies a fresh one
                 continue
         try:
-            c, lost, coll = _run_policy(world, step, policy, cfg.max_cycles, on_cycle)
+            if perception is not None:
+                perception.before_skill(world, step)
+            c, lost, coll = _run_policy(world, step, policy, cfg.max_cycles, on_cycle if perception is None
+                                        else _then(perception.on_cycle, on_cycle))
             cycles += c
-        except PerceptionError:
+        except PerceptionError as exc:
             perception_failed = True
+            details.append(f"perception: {exc}")
         world.settle(cfg.settle_cycles)
         cycles += cfg.settle_cycles
         ev = StepEvidence(world.engaged(), expected, tgt.id, pose, _square(tgt), squares, lost, coll,
                           perception_failed)
         cls = classify_step(ev, cfg.collision_threshold_n)
+        seen_ok = None if perception is None or perception_failed else perception.after_skill(world, step, cls)
+        if cls is None and seen_ok is False:
+            cls = "perception"  # placed right but rejected by the visual post-condition: retried
         if cls is None:
             return StepResult(step.step_id, tgt.id, True, None, attempts, attempts - 1, cycles, failures,
                               "; ".join(details))
         failures.append(cls)
         details.append(f"{cls}: engaged={ev.engaged.get(tgt.id)} want={pose} lost={lost} collision={coll:.1f}N")
-        if cls == "deformation":
+        if cls == "deformation" or seen_ok:  # seen_ok with a failure: accepted by the visual check, not retried
             break
     return StepResult(step.step_id, tgt.id, False, failures[-1] if failures else "grasp", attempts, attempts - 1,
                       cycles, failures, "; ".join(details))
 
 
 def execute_plan(world, plan, policy, cfg: ExecConfig | None = None, seed: int = 0,
-                 on_cycle: Callable | None = None, on_step: Callable | None = None) -> EpisodeResult:
+                 on_cycle: Callable | None = None, on_step: Callable | None = None,
+                 perception=None) -> EpisodeResult:
     """Execute a plan: the first brick placed by hand, then pick -> assembly skill -> check -> next.
 
     Completion rate = the largest count of bricks engaged at their designed pose at any step boundary / total.
@@ -180,7 +205,7 @@ def execute_plan(world, plan, policy, cfg: ExecConfig | None = None, seed: int =
     results = [StepResult(first.step_id, first.tgt.id, True, None, 1, 0, 0)]
     best = correct_count(world.engaged(), design, squares)
     for step in plan.steps[1:]:
-        r = run_step(world, step, policy, cfg, rng, on_cycle)
+        r = run_step(world, step, policy, cfg, rng, on_cycle, perception=perception)
         results.append(r)
         best = max(best, correct_count(world.engaged(), design, squares))
         if on_step is not None:

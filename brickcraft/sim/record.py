@@ -15,10 +15,14 @@ class EpisodeRecorder:
         recorder: a ``brickcraft.viz.recording.Recorder`` (or None).
         image_every: render and log both cameras every N control cycles (0: never; rendering costs time).
         steps_dir: folder for one workspace picture per step (None: none).
+        perception: a perception pipeline (``images()`` -> name: picture) whose situated manual and masks are
+            logged under ``perception/`` with every recorded frame (None: none).
     """
 
-    def __init__(self, recorder=None, image_every: int = 5, steps_dir: str | Path | None = None) -> None:
+    def __init__(self, recorder=None, image_every: int = 5, steps_dir: str | Path | None = None,
+                 perception=None) -> None:
         self.rec = recorder
+        self.perception = perception
         self.every = image_every
         self.steps_dir = Path(steps_dir) if steps_dir is not None else None
         self.cycle = 0
@@ -36,9 +40,14 @@ class EpisodeRecorder:
                                "yaw": action.yaw_rad, "gripper": action.gripper})
         rec.scalars("wrist_force", {"x": pr.wrist_force_n[0], "y": pr.wrist_force_n[1], "z": pr.wrist_force_n[2]})
         if self.every and self.cycle % self.every == 0:
+            pp = self.perception
             for name in ("workspace", "wrist"):
-                frame = obs.frames.get(name) or world.render(name)
+                shared = pp.frame_now(world) if pp is not None and name == "workspace" else None
+                frame = obs.frames.get(name) or shared or world.render(name)
                 rec.image(f"camera/{name}", frame.rgb)
+            if pp is not None:
+                for name, img in pp.images().items():
+                    rec.image(f"perception/{name}", img)
             self._log_bricks(world)
 
     def _log_bricks(self, world) -> None:

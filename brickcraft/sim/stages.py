@@ -8,6 +8,7 @@ from typing import Any
 
 from brickcraft.engine.stage import Stage, register
 from brickcraft.evaluation.completion import skill_trial_metrics
+from brickcraft.perception.pipeline import PerceptionConfig
 from brickcraft.reasoning.plan import AssemblyPlan
 from brickcraft.sim.execute import EpisodeResult, ExecConfig, execute_plan
 from brickcraft.sim.interlock import InterlockConfig
@@ -55,8 +56,8 @@ class ExecutePlanStage(Stage):
     """Execute a plan in a fresh seeded trial world: hand-placed first brick, then pick -> skill -> check."""
 
     version = "1"
-    inputs = {"plan": AssemblyPlan, "policy": Any, "pick": PickConfig}
-    optional_inputs = frozenset({"policy", "pick"})
+    inputs = {"plan": AssemblyPlan, "policy": Any, "pick": PickConfig, "perception": PerceptionConfig}
+    optional_inputs = frozenset({"policy", "pick", "perception"})
     outputs = {"episode": EpisodeResult}
     cacheable = False
 
@@ -66,7 +67,7 @@ class ExecutePlanStage(Stage):
         image_every: int = 5
         step_pictures: bool = True
 
-    def run(self, ctx, plan, policy=None, pick=None):
+    def run(self, ctx, plan, policy=None, pick=None, perception=None):
         c = self.config
         seed = int(getattr(ctx, "seed", 0))
         world = build_world(make_trial(plan.structure, seed, _trial_cfg(c)), _world_cfg(c))
@@ -74,6 +75,11 @@ class ExecutePlanStage(Stage):
         recorder = None
         hooks: dict = {}
         run_dir = getattr(ctx, "run_dir", None)
+        pp = None
+        if perception is not None:  # execution by pixels (brickcraft.perception.pipeline)
+            from brickcraft.perception.pipeline import PerceptionPipeline
+
+            pp = PerceptionPipeline(perception, run_dir / "sheets" if run_dir is not None else None)
         try:
             if run_dir is not None and (c.record or c.step_pictures):
                 from brickcraft.sim.record import EpisodeRecorder
@@ -82,16 +88,23 @@ class ExecutePlanStage(Stage):
                     from brickcraft.viz.recording import Recorder
 
                     recorder = Recorder(run_dir / "run.rrd", recording_id=f"{plan.structure.name}-{seed}")
-                er = EpisodeRecorder(recorder, c.image_every, run_dir / "steps" if c.step_pictures else None)
+                er = EpisodeRecorder(recorder, c.image_every, run_dir / "steps" if c.step_pictures else None,
+                                     perception=pp)
                 hooks = {"on_cycle": er.on_cycle if c.record else None, "on_step": er.on_step}
+            if pp is not None:
+                hooks["perception"] = pp
             ex = ExecConfig(max_cycles=c.max_cycles, retries=c.retries, pick=pick or PickConfig())
             ep = execute_plan(world, plan, policy, ex, seed, **hooks)
         finally:
             if recorder is not None:
                 recorder.close()
+            if pp is not None:
+                pp.close()
             world.close()
         if hasattr(ctx, "add_metrics"):
             ctx.add_metrics(ep.metrics())
+            if pp is not None:
+                ctx.add_metrics(pp.metrics())
         log = getattr(ctx, "log", None)
         if log is not None:
             for s in ep.steps:

@@ -1,0 +1,178 @@
+"""Measurements of execution by pixels (docs/pixels.md).
+
+``python -m brickcraft.perception.pixels_eval post --n 200``: false-accept / false-reject of the visual
+post-condition for each ``post_warp`` (step / after / either) on the randomized steps of
+``perception.evaluate.eval_verification`` (same seed, same scenes).
+
+``python -m brickcraft.perception.pixels_eval episodes --designs castle --seeds 6 --pipeline pixel``: whole
+plans with the scripted expert in the same seeded trial worlds as ``sim.execute_plan`` (seed k = trial k), the
+perception pipeline in the loop; completion per design and the in-loop grounding / verification counts against
+the simulator's ground truth.
+
+``python -m brickcraft.perception.pixels_eval summarize DIR``: the same table from a ``brickcraft run -m`` sweep
+folder (every ``*/metrics.json`` below it).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+from brickcraft.perception.pipeline import POST_WARPS, PerceptionPipeline, oracle_config, perception_config, \
+    visual_postcondition
+
+
+def eval_post_warps(segmenter: str = "unet", n: int = 200, seed: int = 7) -> dict:
+    """Post-condition false-accept / false-reject per ``post_warp`` over ``n`` randomized steps.
+
+    The scenes are drawn exactly as in :func:`brickcraft.perception.evaluate.eval_verification` (same rng calls),
+    so ``step`` reproduces that function's post-condition numbers.
+    """
+    from brickcraft.perception.evaluate import _wrong_variant, make_segmenter
+    from brickcraft.perception.render import ReferenceRenderer
+    from brickcraft.perception.scenes import SceneGenerator, random_structure
+    from brickcraft.perception.verification import VerifyConfig, check_precondition
+    from brickcraft.sim.camera import nominal_workspace_camera
+
+    seg = make_segmenter(segmenter)
+    cfg = VerifyConfig()
+    rng = np.random.default_rng(seed)
+    counts = {w: {"fa": 0, "fr": 0, "right": 0, "wrong": 0} for w in POST_WARPS}
+    by_kind: dict[str, dict[str, list[int]]] = {w: {} for w in POST_WARPS}
+    with SceneGenerator() as gen, ReferenceRenderer() as rr:
+        for _ in range(n):
+            st, tgt = random_structure(rng, gen.cfg)
+            after = st.with_brick(tgt)
+            vr = rr.render_step(st, st.bricks[-1].id, after, tgt.id)
+            off = (int(rng.integers(gen.cfg.offset_x[0], gen.cfg.offset_x[1] + 1)),
+                   int(rng.integers(gen.cfg.offset_y[0], gen.cfg.offset_y[1] + 1)))
+            cam = nominal_workspace_camera(gen.cfg.width, gen.cfg.height).jittered(rng, gen.cfg.cam_pos_mm,
+                                                                                 gen.cfg.cam_ang_deg)
+            hand_pre = str(rng.choice(["away", "empty", "held"]))
+            sc0 = gen.sample(rng, structure=st, target=tgt, offset_studs=off, camera=cam, hand=hand_pre)
+            _, g = check_precondition(vr, seg(sc0), None, cfg)
+            if len(st) >= 2:  # the pre-condition's "brick removed" scene: drawn to keep the rng sequence
+                drop = st.bricks[int(rng.integers(len(st)))].id
+                gen.sample(rng, structure=st.without(drop), target=tgt, offset_studs=off, camera=cam, hand=hand_pre)
+            right = bool(rng.random() < 0.5)
+            if right:
+                placed, kind = after, "right"
+            else:
+                wb, kind = _wrong_variant(rng, tgt)
+                placed = st if wb is None else st.with_brick(wb)
+            sc1 = gen.sample(rng, structure=placed, target=None, offset_studs=off, camera=cam,
+                             hand=str(rng.choice(["away", "empty"])))
+            m1 = seg(sc1)
+            for w in POST_WARPS:
+                ok = visual_postcondition(vr, m1, g, cfg, w).ok
+                c = counts[w]
+                by_kind[w].setdefault(kind, []).append(int(ok))
+                c["right" if right else "wrong"] += 1
+                c["fr" if right else "fa"] += int((not ok) if right else ok)
+    out = {"segmenter": segmenter, "n": n, "seed": seed}
+    for w, c in counts.items():
+        out[w] = {"false_accept": c["fa"] / max(1, c["wrong"]), "false_reject": c["fr"] / max(1, c["right"]),
+                  "n_right": c["right"], "n_wrong": c["wrong"],
+                  "accept_by_kind": {k: float(np.mean(v)) for k, v in sorted(by_kind[w].items())}}
+    return out
+
+
+def run_episodes(designs: list[str], seeds: int, pipeline: str = "pixel", first_seed: int = 0) -> dict:
+    """Execute each design's plan under trial seeds ``first_seed..first_seed+seeds-1`` with perception in the loop.
+
+    ``pipeline``: ``pixel`` (unet / ecc / reseg / dim / visual), ``oracle`` (simulator-state options) or
+    ``none`` (no perception object: the plain simulator-state runner).
+    """
+    from brickcraft.bricks.io import load_design
+    from brickcraft.reasoning.planner import plan_assembly
+    from brickcraft.sim.execute import ExecConfig, execute_plan
+    from brickcraft.sim.stages import SimConfig, _trial_cfg, _world_cfg
+    from brickcraft.sim.trial import build_world, make_trial
+    from brickcraft.skills.scripted import ScriptedConfig, ScriptedExpert
+
+    sc = SimConfig()
+    rows, totals = [], {}
+    for d in designs:
+        plan = plan_assembly(load_design(f"designs/{d}.yaml"))
+        for seed in range(first_seed, first_seed + seeds):
+            world = build_world(make_trial(plan.structure, seed, _trial_cfg(sc)), _world_cfg(sc))
+            pp = None if pipeline == "none" else PerceptionPipeline(
+                oracle_config() if pipeline == "oracle" else perception_config())
+            t0 = time.perf_counter()
+            try:
+                ep = execute_plan(world, plan, ScriptedExpert(ScriptedConfig(), seed),
+                                  ExecConfig(max_cycles=sc.max_cycles, retries=sc.retries), seed, perception=pp)
+            finally:
+                world.close()
+                if pp is not None:
+                    pp.close()
+            m = pp.metrics() if pp is not None else {}
+            rows.append({"design": d, "seed": seed, "completion": ep.completion_rate, "retries": ep.retries,
+                         "failures": {k: v for k, v in ep.failures.items() if v}, "wall_s": time.perf_counter() - t0,
+                         **{k.split("/", 1)[1]: v for k, v in m.items()}})
+            for k, v in (pp.stats.items() if pp is not None else ()):
+                totals[k] = totals.get(k, 0) + v
+            print(json.dumps(rows[-1]), flush=True)
+    return {"pipeline": pipeline, "rows": rows, "totals": totals, "by_design": _by_design(rows)}
+
+
+def _by_design(rows: list[dict]) -> dict:
+    out: dict[str, dict] = {}
+    for d in dict.fromkeys(r["design"] for r in rows):
+        rs = [r for r in rows if r["design"] == d]
+        out[d] = {"completion_mean": float(np.mean([r["completion"] for r in rs])),
+                  "per_seed": [round(r["completion"], 3) for r in rs],
+                  "retries": int(sum(r["retries"] for r in rs)), "episodes": len(rs)}
+    return out
+
+
+def summarize(sweep_dir: str | Path) -> dict:
+    """Completion and perception counts from the ``metrics.json`` files of a ``brickcraft run -m`` sweep."""
+    files = sorted(Path(sweep_dir).glob("*/metrics.json"))
+    if not files:
+        raise FileNotFoundError(f"no */metrics.json under {sweep_dir}")
+    ms = [json.loads(f.read_text()) for f in files]
+    keys = ("groundings", "grounded_rate", "pre_fail", "post_checks", "post_reject", "post_false_reject",
+            "post_false_accept", "post_truth_fail", "track_ms")
+    per = {k: [m.get(f"perception/{k}") for m in ms] for k in keys}
+    return {"runs": len(ms), "completion_mean": float(np.mean([m["completion_rate"] for m in ms])),
+            "per_run": [m["completion_rate"] for m in ms], "retries": sum(m.get("retries", 0) for m in ms),
+            "perception": {k: (sum(v) if k not in ("grounded_rate", "track_ms") else float(np.mean(v)))
+                           for k, v in per.items() if all(x is not None for x in v)}}
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(prog="python -m brickcraft.perception.pixels_eval")
+    sub = ap.add_subparsers(dest="what", required=True)
+    p = sub.add_parser("post")
+    p.add_argument("--segmenter", default="unet")
+    p.add_argument("--n", type=int, default=200)
+    p.add_argument("--seed", type=int, default=7)
+    e = sub.add_parser("episodes")
+    e.add_argument("--designs", nargs="+", default=["castle"])
+    e.add_argument("--seeds", type=int, default=6)
+    e.add_argument("--first-seed", type=int, default=0)
+    e.add_argument("--pipeline", choices=("pixel", "oracle", "none"), default="pixel")
+    s = sub.add_parser("summarize")
+    s.add_argument("dir")
+    ap.add_argument("--out", default="")
+    a = ap.parse_args(argv)
+    if a.what == "post":
+        rep = eval_post_warps(a.segmenter, a.n, a.seed)
+    elif a.what == "episodes":
+        rep = run_episodes(a.designs, a.seeds, a.pipeline, a.first_seed)
+        rep = {k: v for k, v in rep.items() if k != "rows"}
+    else:
+        rep = summarize(a.dir)
+    text = json.dumps(rep, indent=1)
+    print(text)
+    if a.out:
+        Path(a.out).write_text(text)
+
+
+if __name__ == "__main__":
+    main()
