@@ -19,6 +19,7 @@ def _atomic_png(fig, path: Path) -> None:
     fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".png")
     os.close(fd)
     fig.savefig(tmp, dpi=120, bbox_inches="tight")
+    os.chmod(tmp, 0o644)  # mkstemp makes 0600 files
     os.replace(tmp, path)
 
 
@@ -27,9 +28,16 @@ def _skills(metrics: dict) -> list[str]:
     return [s for s in SKILL_ORDER if s in found] + sorted(found - set(SKILL_ORDER))
 
 
-def skill_report_markdown(metrics: dict, trials: Sequence = ()) -> str:
-    """A markdown report of single-step skill trials: success per skill and split, failures, failed trials."""
-    lines = ["# Single-step skill trials", "", f"{metrics.get('trials', 0)} trials, overall success "
+def _titled(title: str, policy: str) -> str:
+    return f"{title} — policy: {policy}" if policy else title
+
+
+def skill_report_markdown(metrics: dict, trials: Sequence = (), policy: str = "") -> str:
+    """A markdown report of single-step skill trials: success per skill and split, failures, failed trials.
+
+    ``policy`` (e.g. ``scripted``, ``diffusion (policy.pt, overlay dim)``) is appended to the title.
+    """
+    lines = ["# " + _titled("Single-step skill trials", policy), "", f"{metrics.get('trials', 0)} trials, overall success "
              f"{metrics.get('success_rate', 0.0) * 100:.1f} %", "", "| skill | seen | unseen | all |", "|---|---|---|---|"]
     for s in _skills(metrics):
         cell = lambda k: f"{metrics[k] * 100:.1f} %" if k in metrics else "-"  # noqa: E731
@@ -97,12 +105,13 @@ def _designs(metrics: dict) -> list[str]:
     return [k.split("/", 1)[1] for k in metrics if k.startswith("completion_rate/")]
 
 
-def completion_report_markdown(metrics: dict, episodes: Sequence = ()) -> str:
-    """Markdown table: completion mean +- std per design, per-seed values, failures by class."""
+def completion_report_markdown(metrics: dict, episodes: Sequence = (), policy: str = "") -> str:
+    """Markdown table: completion mean +- std per design, per-seed values, failures by class (``policy`` in the
+    title)."""
     per: dict[str, list[str]] = defaultdict(list)
     for e in episodes:
         per[e.design or "design"].append(f"{e.completion_rate:.2f}")
-    lines = ["# Long-horizon completion", "", "| design | completion (mean +- std) | episodes | per seed |",
+    lines = ["# " + _titled("Long-horizon completion", policy), "", "| design | completion (mean +- std) | episodes | per seed |",
              "|---|---|---|---|"]
     for d in _designs(metrics):
         lines.append(f"| {d} | {metrics[f'completion_rate/{d}'] * 100:.1f} +- "

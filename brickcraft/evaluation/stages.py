@@ -14,10 +14,12 @@ from brickcraft.evaluation.report import (completion_by_design, completion_repor
 @register("eval.skill_metrics")
 class SkillMetricsStage(Stage):
     """Aggregate SkillTrialResults: ``success_rate``, ``success_rate/<skill>[/<seen|unseen>]``, ``trials``,
-    ``failures/<class>``; writes ``skill_report.md`` and ``skill_success.png`` (per skill, seen vs unseen)."""
+    ``failures/<class>``; writes ``skill_report.md`` and ``skill_success.png`` (per skill, seen vs unseen).
+    The optional ``label`` input (``eval.policy_spec.label``) names the policy in the report and chart titles."""
 
-    version = "1"
-    inputs = {"results": list}
+    version = "2"
+    inputs = {"results": list, "label": str}
+    optional_inputs = frozenset({"label"})
     outputs = {"metrics": dict}
     cacheable = False
 
@@ -25,15 +27,16 @@ class SkillMetricsStage(Stage):
     class Config:
         chart: bool = True
 
-    def run(self, ctx, results):
+    def run(self, ctx, results, label=None):
         if not results:
             raise ValueError("eval.skill_metrics: no trial results to aggregate")
         m = skill_trial_metrics(results)
         run_dir = getattr(ctx, "run_dir", None)
         if run_dir is not None:
-            atomic_write_text(run_dir / "skill_report.md", skill_report_markdown(m, results))
+            atomic_write_text(run_dir / "skill_report.md", skill_report_markdown(m, results, label or ""))
             if self.config.chart:
-                plot_skill_bars(m, run_dir / "skill_success.png")
+                title = f"Single-step success — {label}" if label else "Single-step success"
+                plot_skill_bars(m, run_dir / "skill_success.png", title)
         if hasattr(ctx, "add_metrics"):
             ctx.add_metrics(m)
         return {"metrics": m}
@@ -42,10 +45,11 @@ class SkillMetricsStage(Stage):
 @register("eval.completion_metrics")
 class CompletionMetricsStage(Stage):
     """Aggregate EpisodeResults per design (mean +- std completion, failures by class); writes
-    ``completion_report.md`` and ``completion.png``."""
+    ``completion_report.md`` and ``completion.png`` (optional ``label`` input: the policy, in the titles)."""
 
-    version = "1"
-    inputs = {"episodes": list}
+    version = "2"
+    inputs = {"episodes": list, "label": str}
+    optional_inputs = frozenset({"label"})
     outputs = {"metrics": dict}
     cacheable = False
 
@@ -53,15 +57,254 @@ class CompletionMetricsStage(Stage):
     class Config:
         chart: bool = True
 
-    def run(self, ctx, episodes):
+    def run(self, ctx, episodes, label=None):
         if not episodes:
             raise ValueError("eval.completion_metrics: no episodes to aggregate")
         m = completion_by_design(episodes)
         run_dir = getattr(ctx, "run_dir", None)
         if run_dir is not None:
-            atomic_write_text(run_dir / "completion_report.md", completion_report_markdown(m, episodes))
+            atomic_write_text(run_dir / "completion_report.md", completion_report_markdown(m, episodes, label or ""))
             if self.config.chart:
-                plot_completion_bars(m, run_dir / "completion.png")
+                title = f"Long-horizon completion — {label}" if label else "Long-horizon completion"
+                plot_completion_bars(m, run_dir / "completion.png", title)
         if hasattr(ctx, "add_metrics"):
             ctx.add_metrics(m)
         return {"metrics": m}
+
+
+# -- policy-agnostic evaluation: the recipe's `policy` group as a picklable spec -----------------------------------
+import dataclasses as _dc  # noqa: E402
+import tempfile as _tempfile  # noqa: E402
+from pathlib import Path as _Path  # noqa: E402
+from typing import Any  # noqa: E402
+
+from brickcraft.evaluation.policies import PolicySpec, policy_label, trial_policy  # noqa: E402
+from brickcraft.evaluation.trials import run_episode_with, run_skill_trial_with  # noqa: E402
+from brickcraft.sim.execute import EpisodeResult  # noqa: E402
+
+
+def _policy_stage_class(name: str) -> type[Stage]:
+    from brickcraft.engine.errors import did_you_mean
+    from brickcraft.engine.stage import registry
+
+    reg = registry()
+    cls = reg.get(name)
+    if cls is None:
+        known = sorted(k for k, c in reg.items() if "policy" in c.outputs)
+        raise ValueError(f"unknown policy stage {name!r}{did_you_mean(name, known)}; policy stages: "
+                         f"{', '.join(known)}")
+    if "policy" not in cls.outputs:
+        raise ValueError(f"stage {name!r} has no 'policy' output (outputs: {', '.join(cls.outputs) or 'none'})")
+    return cls
+
+
+def resolve_policy_spec(policy: dict | None, overlay: str = "") -> PolicySpec:
+    """A validated :class:`PolicySpec` from a ``policy`` group selection (``_stage_`` + config keys).
+
+    ``overlay`` (the recipe's ``overlay`` group, ``overlay.dim`` / ``overlay.bbox``) is applied to policies whose
+    config has an ``overlay`` field. Raises ValueError naming every unknown key / bad type (the engine reports it
+    at validation, before anything runs).
+    """
+    from brickcraft.engine.validate import build_config
+
+    values = dict(policy or {})
+    stage = str(values.pop("_stage_", "") or "policy.scripted")
+    cls = _policy_stage_class(stage)
+    if overlay and "overlay" in cls.config_fields():
+        values["overlay"] = str(overlay).removeprefix("overlay.")
+    errors: list = []
+    cfg = build_config(cls, values, "policy", errors)
+    if errors or cfg is None:
+        raise ValueError("; ".join(f"policy.{e.where.removeprefix('config.')}: {e.message}" for e in errors)
+                         or f"invalid config for policy stage {stage!r}")
+    config = _dc.asdict(cfg)
+    return PolicySpec(stage, config, policy_label(stage, config))
+
+
+def build_policy(spec: PolicySpec, seed: int = 0, log: Any = None) -> Any:
+    """Run the spec's policy stage once (e.g. load the checkpoint) and return its ``policy`` output."""
+    from brickcraft.engine.context import make_context
+
+    cls = _policy_stage_class(spec.stage)
+    ctx = make_context(f"policy.{spec.stage}", seed=seed,
+                       run_dir=_Path(_tempfile.gettempdir()) / "brickcraft_eval_policy")
+    out = cls(cls.Config(**spec.config)).run(ctx)
+    if log is not None:
+        log.info("built policy %s (%s)", spec.label, type(out["policy"]).__name__)
+    return out["policy"]
+
+
+@_dc.dataclass
+class PolicySpecConfig:
+    """``policy``: the selected ``policy`` group (``${policy}``: ``_stage_`` + its keys); ``overlay``: the
+    ``overlay`` group's stage name (``${overlay._stage_}``) for policies with an ``overlay`` field, "" = keep.
+    Checked when the config is built (at recipe validation): unknown keys and bad types are errors."""
+
+    policy: dict = _dc.field(default_factory=dict)
+    overlay: str = ""
+
+    def __post_init__(self) -> None:
+        resolve_policy_spec(self.policy, self.overlay)
+
+
+@register("eval.policy_spec")
+class PolicySpecStage(Stage):
+    """The recipe's policy selection as a picklable :class:`PolicySpec` (+ its report label). The policy is built
+    once here too, so a missing or mismatched checkpoint fails before the first trial."""
+
+    version = "1"
+    inputs = {}
+    outputs = {"spec": PolicySpec, "label": str}
+    cacheable = False
+    Config = PolicySpecConfig
+
+    def run(self, ctx):
+        spec = resolve_policy_spec(self.config.policy, self.config.overlay)
+        build_policy(spec, int(getattr(ctx, "seed", 0)), getattr(ctx, "log", None))  # fail fast
+        return {"spec": spec, "label": spec.label}
+
+
+class _PolicyTrialStage(Stage):
+    """Shared: keeps the policy built from the last spec (once per stage instance, i.e. per worker)."""
+
+    def __init__(self, config: Any = None) -> None:
+        super().__init__(config)
+        self._built: tuple[tuple, Any] | None = None
+
+    def _policy_for(self, ctx: Any, spec: Any, policy: PolicySpec | None) -> Any:
+        if policy is None:  # the scripted expert with the job's own config (sim.skill_trial / sim.episode)
+            from brickcraft.skills.scripted import ScriptedExpert
+
+            return ScriptedExpert(spec.scripted, spec.seed)
+        if self._built is None or self._built[0] != policy.key():
+            self._built = (policy.key(), build_policy(policy, 0, getattr(ctx, "log", None)))
+        return trial_policy(self._built[1], spec.seed)
+
+
+@register("eval.skill_trial")
+class PolicySkillTrialStage(_PolicyTrialStage):
+    """One single-step trial (``sim.skill_cases`` spec) with the policy of ``policy`` (default: the scripted
+    expert with the spec's config, as ``sim.skill_trial``) in its own fresh world: spec -> SkillTrialResult."""
+
+    version = "1"
+    inputs = {"spec": Any, "policy": PolicySpec}
+    optional_inputs = frozenset({"policy"})
+    outputs = {"result": Any}
+    cacheable = False
+
+    @_dc.dataclass
+    class Config:
+        pass
+
+    def run(self, ctx, spec, policy=None):
+        return {"result": run_skill_trial_with(spec, self._policy_for(ctx, spec, policy))}
+
+
+@register("eval.episode")
+class PolicyEpisodeStage(_PolicyTrialStage):
+    """One long-horizon episode (``sim.episode_cases`` spec) with the policy of ``policy`` (default: scripted)."""
+
+    version = "1"
+    inputs = {"spec": Any, "policy": PolicySpec}
+    optional_inputs = frozenset({"policy"})
+    outputs = {"episode": EpisodeResult}
+    cacheable = False
+
+    @_dc.dataclass
+    class Config:
+        pass
+
+    def run(self, ctx, spec, policy=None):
+        return {"episode": run_episode_with(spec, self._policy_for(ctx, spec, policy))}
+
+
+# -- EigenCAM figures ------------------------------------------------------------------------------------------------
+@register("eval.eigencam")
+class EigenCAMStage(Stage):
+    """EigenCAM heatmaps of the workspace encoder of a BrickCraft and a GI-DP checkpoint (and any ``others``) on
+    the same frames, side by side: writes ``eigencam.png`` (rows: frame, then one per policy) and
+    ``eigencam.npz`` (``raw``, ``manual``, ``heat_<label>``). Frames: ``store`` (an episode store) or, when empty,
+    a freshly run scripted trial of ``case`` from ``cases_dir`` (seeded by the run seed)."""
+
+    version = "1"
+    inputs = {}
+    outputs = {"figure": str}
+    cacheable = False
+
+    @_dc.dataclass
+    class Config:
+        brickcraft: str = ""       # BrickCraft checkpoint (.pt); "" = leave the row out
+        gi_dp: str = ""            # GI-DP checkpoint (.pt); "" = leave the row out
+        others: dict = _dc.field(default_factory=dict)  # more rows: label -> checkpoint (e.g. bbox ablation)
+        store: str = ""            # episode store folder; "" = fresh scripted frames
+        episode: int = -1          # store episode (-1 = the first finished one)
+        overlay: str = "dim"       # situated-manual style BrickCraft sees (dim | bbox; overlay.* accepted)
+        frames: int = 4            # frames per row, evenly spaced over the episode / trial
+        cases_dir: str = "designs/eval"
+        case: str = ""             # fresh frames: case name (e.g. stack_seen_00); "" = the first case
+        image_size: int = 96       # fresh frames: render size
+
+    def _frames(self, ctx):
+        from brickcraft.evaluation.eigencam import scripted_frames, store_frames
+
+        c = self.config
+        overlay = c.overlay.removeprefix("overlay.")
+        if c.store:
+            return store_frames(c.store, c.frames, c.episode, overlay)
+        from brickcraft.reasoning.evalset import load_eval_case
+        from brickcraft.sim.stages import SimConfig, skill_trial_specs
+
+        d = _Path(c.cases_dir)
+        files = sorted(p for p in d.glob("*.yaml") if p.name != "index.yaml") if d.is_dir() else []
+        if not files:
+            raise FileNotFoundError(f"eval.eigencam: no evaluation cases (*.yaml) in {c.cases_dir!r}")
+        cases = [load_eval_case(p) for p in files]
+        if c.case:
+            cases = [x for x in cases if x.name == c.case or _Path(str(x.name)).name == c.case]
+            if not cases:
+                raise ValueError(f"eval.eigencam: no case named {c.case!r} in {c.cases_dir!r}")
+        job = skill_trial_specs(cases[:1], SimConfig(image_size=c.image_size), 1, int(getattr(ctx, "seed", 0)))[0]
+        return scripted_frames(job, c.frames, overlay)
+
+    def run(self, ctx):
+        import numpy as np
+
+        from brickcraft.evaluation.eigencam import eigencam_maps, plot_eigencam_grid, policy_inputs
+        from brickcraft.skills.diffusion import load_checkpoint
+        from brickcraft.skills.learned import resolve_repo_path
+
+        c = self.config
+        ckpts = {k: v for k, v in (("BrickCraft", c.brickcraft), ("GI-DP", c.gi_dp)) if v}
+        ckpts.update({str(k): str(v) for k, v in (c.others or {}).items()})
+        if not ckpts:
+            raise ValueError("eval.eigencam: no checkpoint given (set brickcraft=... and/or gi_dp=...)")
+        paths = {label: resolve_repo_path(path) for label, path in ckpts.items()}
+        for label, p in paths.items():
+            if not p.is_file():
+                raise FileNotFoundError(f"eval.eigencam: no checkpoint for {label!r} at {ckpts[label]!r}")
+        frames = self._frames(ctx)
+        rows, arrays = [], {"raw": frames.raw}
+        if frames.manual is not None:
+            arrays["manual"] = frames.manual
+        for label, p in paths.items():
+            policy = load_checkpoint(p)
+            inputs = policy_inputs(policy, frames)
+            heat = eigencam_maps(policy, inputs)
+            rows.append((f"{label}\n({policy.config.variant})", inputs, heat))
+            arrays[f"heat_{label}"] = heat
+        run_dir = _Path(getattr(ctx, "run_dir", "."))
+        fig = plot_eigencam_grid(frames, rows, run_dir / "eigencam.png")
+        fd, tmp = _tempfile.mkstemp(dir=run_dir, suffix=".npz")
+        import os
+
+        os.close(fd)
+        with open(tmp, "wb") as fh:  # a file object: savez would append .npz to a name
+            np.savez_compressed(fh, **arrays)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, run_dir / "eigencam.npz")
+        log = getattr(ctx, "log", None)
+        if log is not None:
+            log.info("EigenCAM of %s on %d frames (%s): %s", ", ".join(ckpts), len(frames.raw), frames.source, fig)
+        if hasattr(ctx, "add_metrics"):
+            ctx.add_metrics({"eigencam/frames": len(frames.raw), "eigencam/policies": len(rows)})
+        return {"figure": str(fig)}

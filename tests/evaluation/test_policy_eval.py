@@ -1,0 +1,103 @@
+"""Evaluation recipes with any policy: the policy spec node, policy-agnostic trials, executors, validation."""
+
+from __future__ import annotations
+
+import pytest
+
+import brickcraft.stages_builtin  # noqa: F401  (registers the stages)
+from brickcraft.evaluation.failures import FAILURE_CLASSES
+
+from evaltest_helpers import REPO, eval_cases, tiny_checkpoint
+
+CASES = ["stack_seen_00", "beside_unseen_00"]
+
+
+def _pipeline(policy: dict, body_stage: str = "eval.skill_trial"):
+    from brickcraft.engine import Pipeline
+
+    body_in = {"spec": "spec", "policy": "policy"} if body_stage == "eval.skill_trial" else {"spec": "spec"}
+    trials = {"map": {"over": "cases.specs", "item": "spec"},
+              "body": {"trial": {"stage": body_stage, "in": body_in}}, "out": {"results": "trial.result"}}
+    if body_stage == "eval.skill_trial":
+        trials["in"] = {"policy": "policy.spec"}
+    return Pipeline({
+        "policy": {"stage": "eval.policy_spec", "config": {"policy": policy, "overlay": "overlay.dim"}},
+        "cases": {"stage": "sim.skill_cases", "in": {"cases": "cases"}, "config": {"placements": 1}},
+        "trials": trials,
+        "metrics": {"stage": "eval.skill_metrics", "in": {"results": "trials.results", "label": "policy.label"}},
+    })
+
+
+def _key(r):
+    return r.name, r.skill, r.split, r.seed, r.success, r.failure, r.cycles
+
+
+def test_scripted_policy_same_on_serial_and_process_and_as_sim_trial(tmp_path):
+    from brickcraft.engine.runner import run_pipeline
+
+    cases = eval_cases(CASES)
+    runs = {}
+    for ex in ("serial", "process"):
+        runs[ex] = run_pipeline(_pipeline({"_stage_": "policy.scripted"}), seed=1, run_dir=tmp_path / ex,
+                                inputs={"cases": cases}, cache_dir=None, executor=ex, workers=2)
+    legacy = run_pipeline(_pipeline({"_stage_": "policy.scripted"}, "sim.skill_trial"), seed=1,
+                          run_dir=tmp_path / "legacy", inputs={"cases": cases}, cache_dir=None, executor="serial")
+    serial, proc, old = ([_key(t) for t in r["trials.results"]] for r in (runs["serial"], runs["process"], legacy))
+    assert len(serial) == 2 and serial == proc == old
+    assert [k[3] for k in serial] == [1000, 1017]  # the recipe's trial seeds
+    m = runs["serial"]["metrics.metrics"]
+    assert m["trials"] == 2 and m["success_rate"] == 1.0
+    report = (tmp_path / "serial" / "metrics" / "skill_report.md").read_text()
+    assert report.startswith("# Single-step skill trials — policy: scripted")
+    assert (tmp_path / "serial" / "metrics" / "skill_success.png").stat().st_size > 1000
+
+
+def test_tiny_untrained_diffusion_policy_runs_end_to_end(tmp_path, monkeypatch):
+    """The policy fails (untrained, never releases), but every trial is recorded with a failure class; the
+    checkpoint is loaded once per stage instance, and a trial's result does not depend on the trial before it."""
+    import brickcraft.evaluation.stages as st
+    from brickcraft.engine.context import make_context
+    from brickcraft.engine.runner import run_pipeline
+
+    builds = []
+    real_build = st.build_policy
+    monkeypatch.setattr(st, "build_policy", lambda *a, **k: builds.append(a[0].stage) or real_build(*a, **k))
+    ckpt = tiny_checkpoint(tmp_path / "tiny.pt")
+    pol = {"_stage_": "policy.diffusion", "checkpoint": str(ckpt), "preset": "", "max_cycles": 5}
+    r = run_pipeline(_pipeline(pol), seed=1, run_dir=tmp_path / "run", inputs={"cases": eval_cases(CASES)},
+                     cache_dir=None, executor="serial")
+    results = r["trials.results"]
+    assert [(t.name, t.seed) for t in results] == [("stack_seen_00", 1000), ("beside_unseen_00", 1017)]
+    assert all(not t.success and t.failure in FAILURE_CLASSES for t in results)
+    assert builds == ["policy.diffusion"] * 2  # the spec node's fail-fast check + once for the map's worker
+    m = r["metrics.metrics"]
+    assert m["trials"] == 2 and m["success_rate"] == 0.0
+    assert sum(m[f"failures/{k}"] for k in FAILURE_CLASSES) == 2
+    assert r["policy.label"] == "diffusion (tiny.pt, overlay dim)"
+    report = (tmp_path / "run" / "metrics" / "skill_report.md").read_text()
+    assert "policy: diffusion (tiny.pt, overlay dim)" in report.splitlines()[0]
+    assert all(t.failure in report for t in results)
+    fresh = st.PolicySkillTrialStage().run(make_context("trial", run_dir=tmp_path), spec=r["cases.specs"][1],
+                                           policy=r["policy.spec"])["result"]
+    assert _key(fresh) == _key(results[1])
+
+
+def test_bad_policy_keys_are_caught_at_validation():
+    from brickcraft.engine.recipe import load_recipe
+
+    def errors(policy):  # the policy node's errors ('cases' is bound at run time here, reported too)
+        return [str(e) for e in _pipeline(policy).validate() if e.node == "policy"]
+
+    errs = errors({"_stage_": "policy.diffusion", "chekpoint": "x.pt"})
+    assert len(errs) == 1 and "policy.chekpoint" in errs[0] and "did you mean 'checkpoint'" in errs[0]
+    errs = errors({"_stage_": "policy.difusion"})
+    assert len(errs) == 1 and "unknown policy stage 'policy.difusion'" in errs[0] and "policy.diffusion" in errs[0]
+    errs = errors({"_stage_": "policy.scripted", "press_hold": "three"})
+    assert len(errs) == 1 and "policy.press_hold: expects int" in errs[0]
+    errs = errors({"_stage_": "sim.skill_cases"})
+    assert len(errs) == 1 and "has no 'policy' output" in errs[0]
+    for recipe in ("eval_skills", "eval_long_horizon"):
+        path = REPO / "recipes" / f"{recipe}.yaml"
+        load_recipe(path, ["policy=diffusion", "policy.checkpoint=x.pt", "overlay=bbox"])  # valid
+        with pytest.raises(Exception, match="chekpoint"):
+            load_recipe(path, ["policy=diffusion", "+policy.chekpoint=x.pt"])
