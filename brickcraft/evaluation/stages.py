@@ -11,65 +11,67 @@ from brickcraft.evaluation.report import (completion_by_design, completion_repor
                                           plot_skill_bars, skill_report_markdown)
 
 
+@dataclass
+class _ChartConfig:
+    chart: bool = True
+
+
+class _AggregateStage(Stage):
+    """Shared shape of the aggregation stages: metrics from a list, a markdown report and a bar chart.
+
+    Subclasses set ``what`` (the input port), ``report``/``chart_file`` (file names), ``title`` and the three
+    plain functions ``aggregate``, ``markdown`` and ``plot``.
+    """
+
+    version = "2"
+    outputs = {"metrics": dict}
+    optional_inputs = frozenset({"label"})
+    cacheable = False
+    Config = _ChartConfig
+    what = report = chart_file = title = ""
+
+    def _run(self, ctx, items, label):
+        if not items:
+            raise ValueError(f"{self.name}: no {self.what} to aggregate")
+        m = type(self).aggregate(items)
+        run_dir = getattr(ctx, "run_dir", None)
+        if run_dir is not None:
+            atomic_write_text(run_dir / self.report, type(self).markdown(m, items, label or ""))
+            if self.config.chart:
+                title = f"{self.title} — {label}" if label else self.title
+                type(self).plot(m, run_dir / self.chart_file, title)
+        if hasattr(ctx, "add_metrics"):
+            ctx.add_metrics(m)
+        return {"metrics": m}
+
+
 @register("eval.skill_metrics")
-class SkillMetricsStage(Stage):
+class SkillMetricsStage(_AggregateStage):
     """Aggregate SkillTrialResults: ``success_rate``, ``success_rate/<skill>[/<seen|unseen>]``, ``trials``,
     ``failures/<class>``; writes ``skill_report.md`` and ``skill_success.png`` (per skill, seen vs unseen).
     The optional ``label`` input (``eval.policy_spec.label``) names the policy in the report and chart titles."""
 
-    version = "2"
     inputs = {"results": list, "label": str}
-    optional_inputs = frozenset({"label"})
-    outputs = {"metrics": dict}
-    cacheable = False
-
-    @dataclass
-    class Config:
-        chart: bool = True
+    what, report, chart_file, title = "trial results", "skill_report.md", "skill_success.png", "Single-step success"
+    aggregate, markdown, plot = staticmethod(skill_trial_metrics), staticmethod(skill_report_markdown), \
+        staticmethod(plot_skill_bars)
 
     def run(self, ctx, results, label=None):
-        if not results:
-            raise ValueError("eval.skill_metrics: no trial results to aggregate")
-        m = skill_trial_metrics(results)
-        run_dir = getattr(ctx, "run_dir", None)
-        if run_dir is not None:
-            atomic_write_text(run_dir / "skill_report.md", skill_report_markdown(m, results, label or ""))
-            if self.config.chart:
-                title = f"Single-step success — {label}" if label else "Single-step success"
-                plot_skill_bars(m, run_dir / "skill_success.png", title)
-        if hasattr(ctx, "add_metrics"):
-            ctx.add_metrics(m)
-        return {"metrics": m}
+        return self._run(ctx, results, label)
 
 
 @register("eval.completion_metrics")
-class CompletionMetricsStage(Stage):
+class CompletionMetricsStage(_AggregateStage):
     """Aggregate EpisodeResults per design (mean +- std completion, failures by class); writes
     ``completion_report.md`` and ``completion.png`` (optional ``label`` input: the policy, in the titles)."""
 
-    version = "2"
     inputs = {"episodes": list, "label": str}
-    optional_inputs = frozenset({"label"})
-    outputs = {"metrics": dict}
-    cacheable = False
-
-    @dataclass
-    class Config:
-        chart: bool = True
+    what, report, chart_file, title = "episodes", "completion_report.md", "completion.png", "Long-horizon completion"
+    aggregate, markdown, plot = staticmethod(completion_by_design), staticmethod(completion_report_markdown), \
+        staticmethod(plot_completion_bars)
 
     def run(self, ctx, episodes, label=None):
-        if not episodes:
-            raise ValueError("eval.completion_metrics: no episodes to aggregate")
-        m = completion_by_design(episodes)
-        run_dir = getattr(ctx, "run_dir", None)
-        if run_dir is not None:
-            atomic_write_text(run_dir / "completion_report.md", completion_report_markdown(m, episodes, label or ""))
-            if self.config.chart:
-                title = f"Long-horizon completion — {label}" if label else "Long-horizon completion"
-                plot_completion_bars(m, run_dir / "completion.png", title)
-        if hasattr(ctx, "add_metrics"):
-            ctx.add_metrics(m)
-        return {"metrics": m}
+        return self._run(ctx, episodes, label)
 
 
 # -- policy-agnostic evaluation: the recipe's `policy` group as a picklable spec -----------------------------------
