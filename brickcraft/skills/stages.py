@@ -83,16 +83,10 @@ class GIDPStageConfig(LearnedStageConfig):
 
 
 @register("policy.gi_dp")
-class GIDPPolicyStage(Stage):
+class GIDPPolicyStage(DiffusionPolicyStage):
     """The goal-image diffusion baseline (GI-DP) from a checkpoint, as a closed-loop runner policy."""
 
-    version = "1"
-    outputs = {"policy": LearnedPolicy}
-    cacheable = False
     Config = GIDPStageConfig
-
-    def run(self, ctx):
-        return _learned_stage(ctx, self.config)
 
 
 @_dc.dataclass
