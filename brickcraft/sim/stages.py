@@ -114,9 +114,9 @@ class ExecutePlanStage(Stage):
 
 
 def _case_files(cases_dir: str) -> list:
-    from pathlib import Path
+    from brickcraft.bricks.stages import resolve_design_path
 
-    d = Path(cases_dir)
+    d = resolve_design_path(cases_dir)  # designs/eval from any working directory
     if not d.is_dir():
         raise FileNotFoundError(f"sim.skill_cases: evaluation set folder {cases_dir!r} does not exist")
     files = sorted(p for p in d.glob("*.yaml") if p.name != "index.yaml")
@@ -214,6 +214,7 @@ class EpisodeCasesStage(Stage):
 
     def run(self, ctx):
         from brickcraft.bricks.io import load_design
+        from brickcraft.bricks.stages import resolve_design_path
         from brickcraft.reasoning.planner import plan_assembly
         from brickcraft.sim.jobs import EpisodeJob
 
@@ -222,7 +223,7 @@ class EpisodeCasesStage(Stage):
         ex = ExecConfig(max_cycles=c.max_cycles, retries=c.retries)
         specs = []
         for path in c.designs:
-            plan = plan_assembly(load_design(path))
+            plan = plan_assembly(load_design(resolve_design_path(path)))  # designs/... from any cwd
             specs += [EpisodeJob(plan, base + k, _world_cfg(c), _trial_cfg(c), ScriptedConfig(), ex)
                       for k in range(c.seeds)]
         return {"specs": specs}
