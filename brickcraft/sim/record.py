@@ -1,4 +1,4 @@
-"""Episode recording hooks: rerun (via brickcraft.viz.recording.Recorder) and a picture per step (OpenCV)."""
+"""Episode recording hooks: rerun (via brickcraft.viz.recording.Recorder) and an image strip per step (OpenCV)."""
 
 from __future__ import annotations
 
@@ -14,18 +14,21 @@ class EpisodeRecorder:
     Args:
         recorder: a ``brickcraft.viz.recording.Recorder`` (or None).
         image_every: render and log both cameras every N control cycles (0: never; rendering costs time).
-        steps_dir: folder for one workspace picture per step (None: none).
+        steps_dir: folder for one image strip per step (None: none): up to ``strip_len`` workspace frames recorded
+            during the step, left to right, ending with the state after it.
         perception: a perception pipeline (``images()`` -> name: picture) whose situated manual and masks are
             logged under ``perception/`` with every recorded frame (None: none).
     """
 
     def __init__(self, recorder=None, image_every: int = 5, steps_dir: str | Path | None = None,
-                 perception=None) -> None:
+                 perception=None, strip_len: int = 6) -> None:
         self.rec = recorder
         self.perception = perception
         self.every = image_every
         self.steps_dir = Path(steps_dir) if steps_dir is not None else None
         self.cycle = 0
+        self.strip_len = strip_len
+        self._strip: list[np.ndarray] = []  # workspace frames of the current step (already rendered for rerun)
         if self.steps_dir is not None:
             self.steps_dir.mkdir(parents=True, exist_ok=True)
 
@@ -45,6 +48,8 @@ class EpisodeRecorder:
                 shared = pp.frame_now(world) if pp is not None and name == "workspace" else None
                 frame = obs.frames.get(name) or shared or world.render(name)
                 rec.image(f"camera/{name}", frame.rgb)
+                if name == "workspace" and self.steps_dir is not None:
+                    self._strip.append(frame.rgb)
             if pp is not None:
                 for name, img in pp.images().items():
                     rec.image(f"perception/{name}", img)
@@ -75,7 +80,12 @@ class EpisodeRecorder:
         if self.steps_dir is not None:
             import cv2
 
-            rgb = world.render("workspace").rgb
+            frames = self._strip
+            if len(frames) > self.strip_len - 1:  # evenly spaced over the step, the final state appended below
+                idx = np.linspace(0, len(frames) - 1, self.strip_len - 1).round().astype(int)
+                frames = [frames[i] for i in idx]
+            rgb = np.concatenate(frames + [world.render("workspace").rgb], axis=1)
+            self._strip = []
             big = cv2.resize(rgb, (rgb.shape[1] * 3, rgb.shape[0] * 3), interpolation=cv2.INTER_NEAREST)
             path = self.steps_dir / f"step_{step.step_id:02d}.png"
             tmp = path.with_name(path.stem + f".tmp{os.getpid()}.png")
