@@ -7,7 +7,7 @@
 # alignment), tracked every control cycle (situated manual in run.rrd, sheets/step_XX.png per step) and checked
 # by the visual post-condition, which decides the retries. Swap any part:
 #   brickcraft run recipes/castle.yaml segmentation=oracle tracking=oracle verification=oracle  # simulator state
-#   brickcraft run recipes/castle.yaml segmentation=color tracking=flow overlay=bbox
+#   brickcraft run recipes/castle.yaml segmentation=color tracking=reseg overlay=bbox
 # pyramid.yaml, stairs.yaml and house.yaml reuse this recipe with another design.
 defaults:
   - reasoning: paper
@@ -16,7 +16,7 @@ defaults:
   - sim: execute_plan
   - segmentation: unet
   - alignment: ecc
-  - tracking: reseg
+  - tracking: flow
   - overlay: dim
   - verification: visual
   - _self_
@@ -34,6 +34,6 @@ pipeline:
     stage: perception.pipeline
     config: {segmentation: "${segmentation}", alignment: "${alignment}", tracking: "${tracking}",
              overlay: "${overlay}", verification: "${verification}", track_every: 1,
-             unet_checkpoint: unet_seg_grey.pt}  # the U-Net fine-tuned with grey bricks (docs/pixels.md)
+             unet_checkpoint: unet_seg_held.pt}  # U-Net fine-tuned with grey bricks + held brick (docs/pixels.md)
   execute: {uses: sim, in: {plan: plan.plan, policy: policy.policy, pick: pick.pick,
                             perception: perception.perception}}

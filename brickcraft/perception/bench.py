@@ -70,8 +70,13 @@ def _time_tracker(name: str, tracker, rgbs, segs, ref_mask, first_masks, repeats
             "max_ms": float(a.max()), "frames": int(a.size)}
 
 
-def run_bench(n_frames: int = 60, size: int = 96, repeats: int = 3, use_unet: bool | None = None) -> dict:
-    """Time every tracker (+ dim overlay) per frame on one thread; returns a report dict."""
+def run_bench(n_frames: int = 60, size: int = 96, repeats: int = 3, use_unet: bool | None = None,
+              checkpoint: str = "", fill_holes_px: int = 40) -> dict:
+    """Time every tracker (+ dim overlay) per frame on one thread; returns a report dict.
+
+    ``checkpoint`` / ``fill_holes_px``: the U-Net weights (a path or a name in ``weights/``; "" = committed) and
+    the hole filling of the recipe's ``segmentation: unet`` option, for the ``flow+unet+fill`` rows.
+    """
     cv2.setNumThreads(1)
     rgbs, segs, ids, ref_mask = render_sequence(n_frames, size)
     oracle0 = segment_oracle(segs[0], ids["structure"], ids["gripper"], ids["target"])
@@ -86,9 +91,18 @@ def run_bench(n_frames: int = 60, size: int = 96, repeats: int = 3, use_unet: bo
     if use_unet:
         from brickcraft.perception.unet import UNetSegmenter
 
-        unet = UNetSegmenter(threads=1)
+        from brickcraft.perception.evaluate import resolve_checkpoint
+        from brickcraft.perception.segmentation import fill_structure_holes
+
+        unet = UNetSegmenter(resolve_checkpoint(checkpoint) if checkpoint else None, threads=1)
+
+        def unet_fill(rgb):
+            return fill_structure_holes(unet(rgb), fill_holes_px)
+
         cases += [("reseg+unet", make_tracker("reseg", unet)),
-                  ("flow+unet (reseed 5)", make_tracker("flow", unet, TrackConfig(reseed_every=5)))]
+                  ("flow+unet (reseed 5)", make_tracker("flow", unet, TrackConfig(reseed_every=5))),
+                  ("flow+unet+fill (reseed 5)", make_tracker("flow", unet_fill, TrackConfig(reseed_every=5))),
+                  ("flow+unet+fill (reseed 10)", make_tracker("flow", unet_fill, TrackConfig(reseed_every=10)))]
     rows = [_time_tracker(n, t, rgbs, segs, ref_mask, oracle0, repeats) for n, t in cases]
     # The parts alone, for reference.
     parts = {}
@@ -100,7 +114,8 @@ def run_bench(n_frames: int = 60, size: int = 96, repeats: int = 3, use_unet: bo
             fn(r)
             ts.append((time.perf_counter() - t0) * 1e3)
         parts[name] = float(np.median(ts))
-    return {"size": size, "frames": n_frames, "repeats": repeats, "threads": 1, "trackers": rows,
+    return {"size": size, "frames": n_frames, "repeats": repeats, "threads": 1, "checkpoint": checkpoint,
+            "trackers": rows,
             "parts_median_ms": parts}
 
 
@@ -109,8 +124,10 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--frames", type=int, default=60)
     ap.add_argument("--size", type=int, default=96)
     ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--checkpoint", default="", help="U-Net weights: a path or a name in weights/ (default unet_seg.pt)")
+    ap.add_argument("--fill-holes", type=int, default=40, help="hole filling of the flow+unet+fill rows (px)")
     a = ap.parse_args(argv)
-    rep = run_bench(a.frames, a.size, a.repeats)
+    rep = run_bench(a.frames, a.size, a.repeats, checkpoint=a.checkpoint, fill_holes_px=a.fill_holes)
     print(json.dumps(rep, indent=2))
     print(f"{'tracker + overlay.dim':<24} {'median ms':>10} {'mean ms':>8} {'p90 ms':>8}")
     for r in rep["trackers"]:

@@ -25,10 +25,20 @@ from brickcraft.bricks.model import Brick
 from brickcraft.perception.alignment import AlignConfig, align_reference, clean_mask
 from brickcraft.perception.render import ReferenceRenderer
 from brickcraft.perception.scenes import Scene, SceneConfig, SceneGenerator, random_structure
-from brickcraft.perception.segmentation import ColorSegmenter, per_class_iou
+from brickcraft.perception.segmentation import ColorSegmenter, fill_structure_holes, per_class_iou
 from brickcraft.perception.types import EntityMasks, iou
 from brickcraft.perception.verification import VerifyConfig, check_postcondition, check_precondition
 from brickcraft.sim.camera import nominal_workspace_camera
+
+
+def resolve_checkpoint(name: str) -> str:
+    """A checkpoint path, or a file name looked up in ``brickcraft/perception/weights/``."""
+    if os.path.exists(name):
+        return name
+    cand = os.path.join(os.path.dirname(os.path.abspath(__file__)), "weights", name)
+    if not os.path.exists(cand):
+        raise FileNotFoundError(f"U-Net checkpoint {name!r} is neither a path nor a file in {os.path.dirname(cand)}")
+    return cand
 
 
 def make_segmenter(name: str, checkpoint: str | None = None) -> Callable[[Scene], EntityMasks]:
@@ -55,9 +65,10 @@ def _summary(values: list[float]) -> dict:
             "p10": float(np.percentile(a, 10)), "p90": float(np.percentile(a, 90))}
 
 
-def eval_segmentation(segmenter: str, n: int = 200, seed: int = 7, scene_cfg: SceneConfig | None = None) -> dict:
+def eval_segmentation(segmenter: str, n: int = 200, seed: int = 7, scene_cfg: SceneConfig | None = None,
+                      checkpoint: str | None = None) -> dict:
     """Per-class IoU on ``n`` held-out randomized scenes: pooled over all pixels and per-image statistics."""
-    seg = make_segmenter(segmenter)
+    seg = make_segmenter(segmenter, checkpoint)
     inter = {k: 0 for k in ("structure", "gripper", "target")}
     union = dict(inter)
     per = {k: [] for k in inter}
@@ -78,16 +89,21 @@ def eval_segmentation(segmenter: str, n: int = 200, seed: int = 7, scene_cfg: Sc
 
 
 def eval_alignment(segmenter: str, n: int = 200, seed: int = 7, cfg: AlignConfig | None = None,
-                   hand: str | None = None, scene_cfg: SceneConfig | None = None) -> dict:
+                   hand: str | None = None, scene_cfg: SceneConfig | None = None, checkpoint: str | None = None,
+                   fill_holes_px: int = 0) -> dict:
     """IoU(M_ref, true visible reference mask) and the grounded fraction over ``n`` randomized placements.
 
     M_ref is the rendered reference warped by the ECC grounding, minus the segmented gripper / held-brick
     pixels (``iou_ref``); ``iou_ref_clipped`` also intersects it with the segmented structure, as the trackers
     do every frame (``clip_ref_to_structure``). The truth is the reference brick's pixels in the segmentation
     buffer. The reference is a random
-    brick of the partial structure.
+    brick of the partial structure. ``checkpoint`` / ``fill_holes_px``: as :func:`eval_verification`.
     """
-    seg = make_segmenter(segmenter)
+    seg0 = make_segmenter(segmenter, checkpoint)
+
+    def seg(sc: Scene) -> EntityMasks:
+        return fill_structure_holes(seg0(sc), fill_holes_px)
+
     rng = np.random.default_rng(seed)
     ious, ious_clip, ok, reasons = [], [], [], {}
     with SceneGenerator(scene_cfg) as gen, ReferenceRenderer() as rr:
@@ -126,16 +142,22 @@ def _wrong_variant(rng: np.random.Generator, tgt: Brick) -> tuple[Brick | None, 
 
 
 def eval_verification(segmenter: str, n: int = 200, seed: int = 7, cfg: VerifyConfig | None = None,
-                      scene_cfg: SceneConfig | None = None) -> dict:
+                      scene_cfg: SceneConfig | None = None, checkpoint: str | None = None,
+                      fill_holes_px: int = 0) -> dict:
     """False-accept / false-reject rates of the visual post-condition (and pre-condition) over ``n`` steps.
 
     Each step: ground on the observed structure before the step (hand near or away), then observe the state
     after the skill: half of the steps the target sits where the plan says, the other half it is one or two
     studs off along x, one off along y, or missing. The hand hovers near or is away in the after-image.
     Pre-condition: the before-image of every step (expected: accept) and, for structures of two or more bricks,
-    the before-image with one random brick removed (expected: reject).
+    the before-image with one random brick removed (expected: reject). ``checkpoint``: U-Net weights;
+    ``fill_holes_px``: :func:`fill_structure_holes` on every segmentation (as the pipeline's ``unet`` option).
     """
-    seg = make_segmenter(segmenter)
+    seg0 = make_segmenter(segmenter, checkpoint)
+
+    def seg(sc: Scene) -> EntityMasks:
+        return fill_structure_holes(seg0(sc), fill_holes_px)
+
     cfg = cfg or VerifyConfig()
     rng = np.random.default_rng(seed)
     post = {"fa": 0, "fr": 0, "right": 0, "wrong": 0}
@@ -209,17 +231,33 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--visual-detail", default="full", choices=["full", "low"],
                     help="the world's robot / baseplate visual meshes")
     ap.add_argument("--out", default="", help="also write the JSON here")
+    ap.add_argument("--checkpoint", default="",
+                    help="U-Net weights: a path or a file name in brickcraft/perception/weights/ (default: unet_seg.pt)")
+    ap.add_argument("--grey", action="store_true",
+                    help="add light_grey / dark_grey to the brick palette (the castle's ground-floor colours)")
+    ap.add_argument("--fill-holes", type=int, default=0,
+                    help="alignment / verification: fill structure holes up to N px (the pipeline uses 40)")
+    ap.add_argument("--pre-iou-boundary", type=float, default=VerifyConfig.pre_iou_boundary,
+                    help="verification: size-scaled pre-condition IoU threshold (0: fixed pre_iou)")
     a = ap.parse_args(argv)
-    sc = SceneConfig(visual_detail=a.visual_detail)
+    kw: dict = {"visual_detail": a.visual_detail}
     if a.world_look:
-        sc = SceneConfig(recolor_prob=0.0, light_jitter=False, visual_detail=a.visual_detail)
+        kw.update(recolor_prob=0.0, light_jitter=False)
+    if a.grey:
+        kw["colors"] = (*SceneConfig().colors, "light_grey", "dark_grey")
+    sc = SceneConfig(**kw)
+    ckpt = resolve_checkpoint(a.checkpoint) if a.checkpoint else None
     if a.what == "segmentation":
-        res = eval_segmentation(a.segmenter, a.n, a.seed, sc)
+        res = eval_segmentation(a.segmenter, a.n, a.seed, sc, checkpoint=ckpt)
     elif a.what == "alignment":
-        res = eval_alignment(a.segmenter, a.n, a.seed, hand=a.hand, scene_cfg=sc)
+        res = eval_alignment(a.segmenter, a.n, a.seed, hand=a.hand, scene_cfg=sc, checkpoint=ckpt,
+                             fill_holes_px=a.fill_holes)
     else:
-        res = eval_verification(a.segmenter, a.n, a.seed, scene_cfg=sc)
+        res = eval_verification(a.segmenter, a.n, a.seed, scene_cfg=sc, checkpoint=ckpt, fill_holes_px=a.fill_holes,
+                                cfg=VerifyConfig(pre_iou_boundary=a.pre_iou_boundary))
     res["world_look"] = bool(a.world_look)
+    res["grey"] = bool(a.grey)
+    res["checkpoint"] = a.checkpoint or "unet_seg.pt"
     res["visual_detail"] = a.visual_detail
     print(json.dumps(res, indent=2))
     if a.out:

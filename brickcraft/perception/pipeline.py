@@ -18,6 +18,7 @@ does (a failed ECC grounding is then only counted, since the oracle tracker take
 from __future__ import annotations
 
 import dataclasses
+import logging
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -28,7 +29,7 @@ import numpy as np
 from brickcraft.perception.alignment import AlignConfig, align_reference
 from brickcraft.perception.overlay import make_overlay
 from brickcraft.perception.render import ReferenceRenderer, RenderConfig
-from brickcraft.perception.segmentation import ColorConfig, segment_color, segment_oracle
+from brickcraft.perception.segmentation import ColorConfig, fill_structure_holes, segment_color, segment_oracle
 from brickcraft.perception.sheet import save_png, step_sheet
 from brickcraft.perception.tracking import TrackConfig, make_tracker
 from brickcraft.perception.types import Condition, EntityMasks, Grounding, SituatedManual, VisualReference
@@ -37,10 +38,12 @@ from brickcraft.perception.verification import VerifyConfig, check_oracle, check
 
 @dataclass
 class UNetOptions:
-    """``checkpoint``: weights path ("" = the committed one); ``threads``: torch intra-op threads."""
+    """``checkpoint``: weights path ("" = the committed one); ``threads``: torch intra-op threads;
+    ``fill_holes_px``: fill background holes up to this many pixels enclosed by the structure mask (0: off)."""
 
     checkpoint: str = ""
     threads: int = 1
+    fill_holes_px: int = 40
 
 
 @dataclass
@@ -87,6 +90,8 @@ class VisualOptions(VerifyConfig):
             raise ValueError(f"verification.visual: post_warp must be one of {', '.join(POST_WARPS)}, "
                              f"got {self.post_warp!r}")
 
+
+_LOG = logging.getLogger("brickcraft.perception")
 
 POST_WARPS = ("step", "after", "either")
 
@@ -324,8 +329,9 @@ class PerceptionPipeline:
             if c.segmentation == "unet":
                 from brickcraft.perception.unet import UNetSegmenter
 
-                self._seg_fn = UNetSegmenter(c.segmentation_opts.checkpoint or None,
-                                             threads=c.segmentation_opts.threads)
+                unet = UNetSegmenter(c.segmentation_opts.checkpoint or None, threads=c.segmentation_opts.threads)
+                fill = int(c.segmentation_opts.fill_holes_px)
+                self._seg_fn = (lambda rgb: fill_structure_holes(unet(rgb), fill)) if fill > 0 else unet
             elif c.segmentation == "color":
                 opts = c.segmentation_opts
                 self._seg_fn = lambda rgb: segment_color(rgb, opts)
@@ -404,6 +410,7 @@ class PerceptionPipeline:
         self.stats["pre_checks"] += 1
         if not pre.ok:
             self.stats["pre_fail"] += 1
+            _LOG.info("step %s: pre-condition rejected: %s %s", step.step_id, pre.reason, pre.details)
             self._write_sheet(step)
             raise self.error(f"step {step.step_id}: pre-condition failed ({pre.reason})")
         return self.current
@@ -443,6 +450,9 @@ class PerceptionPipeline:
         else:
             post = check_oracle(world.engaged(), step.after)
         self.current.post = post
+        if not post.ok:
+            _LOG.info("step %s: post-condition rejected (truth: %s): %s", step.step_id, truth_failure or "ok",
+                      post.reason)
         s = self.stats
         s["post_checks"] += 1
         s["post_reject"] += int(not post.ok)

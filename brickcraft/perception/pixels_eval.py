@@ -26,23 +26,38 @@ from brickcraft.perception.pipeline import POST_WARPS, PerceptionPipeline, oracl
     visual_postcondition
 
 
-def eval_post_warps(segmenter: str = "unet", n: int = 200, seed: int = 7) -> dict:
+def eval_post_warps(segmenter: str = "unet", n: int = 200, seed: int = 7, checkpoint: str = "",
+                    fill_holes_px: int = 0, added_ious: tuple[float, ...] = ()) -> dict:
     """Post-condition false-accept / false-reject per ``post_warp`` over ``n`` randomized steps.
 
     The scenes are drawn exactly as in :func:`brickcraft.perception.evaluate.eval_verification` (same rng calls),
-    so ``step`` reproduces that function's post-condition numbers.
+    so ``step`` reproduces that function's post-condition numbers. ``checkpoint``: U-Net weights (a path or a
+    name in ``weights/``); ``fill_holes_px``: :func:`fill_structure_holes` on the masks (0: off, as the raw
+    segmenter); ``added_ious``: also report these ``added_iou`` thresholds (keys ``<warp>@<threshold>``).
     """
+    import dataclasses
+
+    from brickcraft.perception.evaluate import resolve_checkpoint
+    from brickcraft.perception.segmentation import fill_structure_holes
     from brickcraft.perception.evaluate import _wrong_variant, make_segmenter
     from brickcraft.perception.render import ReferenceRenderer
     from brickcraft.perception.scenes import SceneGenerator, random_structure
     from brickcraft.perception.verification import VerifyConfig, check_precondition
     from brickcraft.sim.camera import nominal_workspace_camera
 
-    seg = make_segmenter(segmenter)
+    seg0 = make_segmenter(segmenter, resolve_checkpoint(checkpoint) if checkpoint else None)
+
+    def seg(sc):
+        return fill_structure_holes(seg0(sc), fill_holes_px)
+
     cfg = VerifyConfig()
+    variants = {w: (w, cfg) for w in POST_WARPS}
+    for a in added_ious:
+        for w in POST_WARPS:
+            variants[f"{w}@{a:g}"] = (w, dataclasses.replace(cfg, added_iou=float(a)))
     rng = np.random.default_rng(seed)
-    counts = {w: {"fa": 0, "fr": 0, "right": 0, "wrong": 0} for w in POST_WARPS}
-    by_kind: dict[str, dict[str, list[int]]] = {w: {} for w in POST_WARPS}
+    counts = {w: {"fa": 0, "fr": 0, "right": 0, "wrong": 0} for w in variants}
+    by_kind: dict[str, dict[str, list[int]]] = {w: {} for w in variants}
     with SceneGenerator() as gen, ReferenceRenderer() as rr:
         for _ in range(n):
             st, tgt = random_structure(rng, gen.cfg)
@@ -67,13 +82,14 @@ def eval_post_warps(segmenter: str = "unet", n: int = 200, seed: int = 7) -> dic
             sc1 = gen.sample(rng, structure=placed, target=None, offset_studs=off, camera=cam,
                              hand=str(rng.choice(["away", "empty"])))
             m1 = seg(sc1)
-            for w in POST_WARPS:
-                ok = visual_postcondition(vr, m1, g, cfg, w).ok
+            for w, (warp, vcfg) in variants.items():
+                ok = visual_postcondition(vr, m1, g, vcfg, warp).ok
                 c = counts[w]
                 by_kind[w].setdefault(kind, []).append(int(ok))
                 c["right" if right else "wrong"] += 1
                 c["fr" if right else "fa"] += int((not ok) if right else ok)
-    out = {"segmenter": segmenter, "n": n, "seed": seed}
+    out = {"segmenter": segmenter, "n": n, "seed": seed, "checkpoint": checkpoint or "unet_seg.pt",
+           "fill_holes_px": fill_holes_px}
     for w, c in counts.items():
         out[w] = {"false_accept": c["fa"] / max(1, c["wrong"]), "false_reject": c["fr"] / max(1, c["right"]),
                   "n_right": c["right"], "n_wrong": c["wrong"],
@@ -152,6 +168,9 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--segmenter", default="unet")
     p.add_argument("--n", type=int, default=200)
     p.add_argument("--seed", type=int, default=7)
+    p.add_argument("--checkpoint", default="", help="U-Net weights (path or name in weights/; default unet_seg.pt)")
+    p.add_argument("--fill-holes", type=int, default=0, help="fill structure holes up to this many px (0: off)")
+    p.add_argument("--added-iou", type=float, nargs="*", default=[], help="extra added_iou thresholds to report")
     e = sub.add_parser("episodes")
     e.add_argument("--designs", nargs="+", default=["castle"])
     e.add_argument("--seeds", type=int, default=6)
@@ -162,7 +181,7 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--out", default="")
     a = ap.parse_args(argv)
     if a.what == "post":
-        rep = eval_post_warps(a.segmenter, a.n, a.seed)
+        rep = eval_post_warps(a.segmenter, a.n, a.seed, a.checkpoint, a.fill_holes, tuple(a.added_iou))
     elif a.what == "episodes":
         rep = run_episodes(a.designs, a.seeds, a.pipeline, a.first_seed)
         rep = {k: v for k, v in rep.items() if k != "rows"}

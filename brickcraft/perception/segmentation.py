@@ -190,3 +190,40 @@ def per_class_iou(pred: EntityMasks, labels: np.ndarray) -> dict[str, float]:
         union = np.count_nonzero(gt | pm)
         out[name] = float("nan") if union == 0 else float(np.count_nonzero(gt & pm)) / union
     return out
+
+
+def fill_structure_holes(masks: EntityMasks, max_area_px: int, min_structure_frac: float = 0.6) -> EntityMasks:
+    """Fill small background holes enclosed by the structure (a segmenter's misses inside a brick face).
+
+    A hole is a 4-connected background component of the foreground (structure, gripper or target, closed with
+    a 3x3 cross to seal one-pixel leaks) that does not touch the image border, has at most ``max_area_px``
+    pixels, and whose 4-neighbour ring is at least ``min_structure_frac`` structure. Its background pixels
+    become structure. Larger gaps (a courtyard between walls) and holes framed by the arm are kept.
+
+    Args:
+        masks: segmenter output (bool[H,W] per class).
+        max_area_px: largest hole filled, pixels (<= 0: return ``masks`` unchanged).
+        min_structure_frac: fraction of the hole's ring that must be structure.
+    """
+    if max_area_px <= 0 or not masks.structure.any():
+        return masks
+    st = masks.structure
+    cross = np.array([[0, 1, 0], [1, 1, 1], [0, 1, 0]], np.uint8)
+    fg = (st | masks.gripper | masks.target).astype(np.uint8)
+    fg = cv2.morphologyEx(fg, cv2.MORPH_CLOSE, cross) > 0
+    n, lab, stats, _ = cv2.connectedComponentsWithStats((~fg).astype(np.uint8), connectivity=4)
+    h, w = st.shape
+    filled = st.copy()
+    free = ~(st | masks.gripper | masks.target)
+    for k in range(1, n):
+        x, y, bw, bh, area = stats[k]
+        if area > max_area_px or x == 0 or y == 0 or x + bw >= w or y + bh >= h:
+            continue
+        ys, xs = slice(y - 1, y + bh + 1), slice(x - 1, x + bw + 1)
+        comp = lab[ys, xs] == k
+        comp = cv2.dilate(comp.astype(np.uint8), cross) > 0  # the hole plus what the closing sealed
+        ring = (cv2.dilate(comp.astype(np.uint8), cross) > 0) & ~comp
+        ring_st = st[ys, xs][ring]
+        if ring_st.size and ring_st.mean() >= min_structure_frac:
+            filled[ys, xs] |= comp & free[ys, xs]
+    return EntityMasks(filled, masks.gripper, masks.target, masks.reference)

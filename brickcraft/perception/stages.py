@@ -73,10 +73,12 @@ class ColorSegmentationStage(Stage):
 
 @dataclass
 class UNetStageConfig:
-    """``checkpoint``: weights path ("" = the committed checkpoint); ``threads``: torch threads."""
+    """``checkpoint``: weights path ("" = the committed checkpoint); ``threads``: torch threads;
+    ``fill_holes_px``: fill background holes up to this size enclosed by the structure mask (0: off)."""
 
     checkpoint: str = ""
     threads: int = 1
+    fill_holes_px: int = 40
 
 
 _UNETS: dict[str, Any] = {}
@@ -95,14 +97,17 @@ def _unet(path: str, threads: int):
 class UNetSegmentationStage(Stage):
     """The small learned U-Net segmenter."""
 
-    version = "1"
+    version = "2"
     seeded = False
     inputs = {"frame": Frame}
     outputs = {"masks": EntityMasks}
     Config = UNetStageConfig
 
     def run(self, ctx: Any, frame: Frame) -> dict[str, Any]:
-        return {"masks": _unet(self.config.checkpoint, self.config.threads)(frame.rgb)}
+        from brickcraft.perception.segmentation import fill_structure_holes
+
+        masks = _unet(self.config.checkpoint, self.config.threads)(frame.rgb)
+        return {"masks": fill_structure_holes(masks, int(self.config.fill_holes_px))}
 
 
 @register("segmentation.train_unet")

@@ -39,6 +39,11 @@ class VerifyConfig:
         min_brick_px: bricks with fewer visible (unoccluded) pixels are not checked one by one.
         ignore_dilate_px: gripper / held-brick pixels (dilated by this) are left out of every IoU.
         before_margin_px: the "not covered before" region excludes this margin around the old structure.
+        pre_iou_boundary: scale the pre-condition's IoU threshold to the structure's pixel size: the threshold
+            is ``min(pre_iou, 1 - pre_iou_boundary * boundary_px / area_px)`` of the warped expected
+            structure (a one-pixel misfit costs about boundary/area of IoU, ~0.4 for one brick at 96 px,
+            ~0.2 for a castle); 0 = a fixed ``pre_iou``.
+        pre_iou_floor: the scaled threshold never goes below this.
     """
 
     pre_iou: float = 0.75
@@ -50,6 +55,8 @@ class VerifyConfig:
     min_brick_px: int = 8
     ignore_dilate_px: int = 2
     before_margin_px: int = 1
+    pre_iou_boundary: float = 1.0
+    pre_iou_floor: float = 0.55
 
 
 def _dilate(mask: np.ndarray, px: int) -> np.ndarray:
@@ -65,6 +72,16 @@ def _coverage(expected: np.ndarray, observed: np.ndarray, valid: np.ndarray, min
     if n < min_px:
         return None
     return float(np.count_nonzero(e & observed)) / n
+
+
+def pre_iou_threshold(expected: np.ndarray, cfg: VerifyConfig) -> float:
+    """The pre-condition's IoU threshold for the warped expected structure ``expected`` (bool[H,W])."""
+    area = int(expected.sum())
+    if cfg.pre_iou_boundary <= 0 or area == 0:
+        return cfg.pre_iou
+    inner = cv2.erode(expected.astype(np.uint8), np.ones((3, 3), np.uint8), borderValue=0) > 0
+    boundary = area - int(inner.sum())
+    return float(max(cfg.pre_iou_floor, min(cfg.pre_iou, 1.0 - cfg.pre_iou_boundary * boundary / area)))
 
 
 def _brick_px(ref: VisualReference) -> float:
@@ -105,10 +122,11 @@ def check_precondition(ref: VisualReference, observed: EntityMasks, grounding: G
     extra = _extra_px(exp_str, observed.structure, valid, cfg.extra_margin_px)
     extra_max = cfg.extra_max_frac * _brick_px(ref)
     min_cover = min(covers.values()) if covers else 1.0
-    details.update(min_brick_cover=min_cover, extra_px=extra, extra_max_px=extra_max)
+    thr = pre_iou_threshold(exp_str, cfg)
+    details.update(min_brick_cover=min_cover, extra_px=extra, extra_max_px=extra_max, pre_iou=thr)
     reasons = []
-    if grounding.score < cfg.pre_iou:
-        reasons.append(f"structure IoU {grounding.score:.2f} < {cfg.pre_iou:.2f}")
+    if grounding.score < thr:
+        reasons.append(f"structure IoU {grounding.score:.2f} < {thr:.2f}")
     if min_cover < cfg.cover_min:
         worst = min(covers, key=covers.get)
         reasons.append(f"brick {worst} covered {min_cover:.2f} < {cfg.cover_min:.2f}")

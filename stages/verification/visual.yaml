@@ -10,3 +10,5 @@ cover_min: 0.6
 extra_max_frac: 0.5
 extra_margin_px: 2
 min_brick_px: 8
+pre_iou_boundary: 1.0   # pre threshold = min(pre_iou, 1 - 1.0 * boundary_px / area_px) of the expected structure
+pre_iou_floor: 0.55

@@ -69,3 +69,22 @@ def test_oracle_verification():
     assert c.ok  # a 2x2 turned a quarter is the same placement
     c = check_oracle({}, st)
     assert not c.ok and "missing" in c.reason
+
+
+def test_pre_iou_threshold_scales_with_the_structure_size():
+    from brickcraft.perception.verification import VerifyConfig, pre_iou_threshold
+
+    cfg = VerifyConfig()
+    one = np.zeros((96, 96), bool)
+    one[40:49, 40:50] = True  # about one brick at 96 px
+    big = np.zeros((96, 96), bool)
+    big[20:50, 20:60] = True  # a castle-sized blob
+    t_one, t_big = pre_iou_threshold(one, cfg), pre_iou_threshold(big, cfg)
+    assert cfg.pre_iou_floor <= t_one < t_big == cfg.pre_iou
+    # a two-pixel misfit of the single brick passes the scaled threshold, not the fixed one
+    shifted = np.roll(one, 2, axis=1)
+    assert cfg.pre_iou > iou(one, shifted) >= t_one
+    assert pre_iou_threshold(one, VerifyConfig(pre_iou_boundary=0.0)) == cfg.pre_iou
+    tiny = np.zeros((96, 96), bool)
+    tiny[5:7, 5:7] = True
+    assert pre_iou_threshold(tiny, cfg) == cfg.pre_iou_floor

@@ -64,3 +64,58 @@ def test_unet_forward_shapes_and_checkpoint_roundtrip(tmp_path):
     assert torch.allclose(net2(x), net(x), atol=2e-2)  # fp16 storage
     masks = UNetSegmenter(p)(np.zeros((32, 32, 3), np.uint8))
     assert masks.shape == (32, 32)
+
+
+def _masks(structure, gripper=None):
+    from brickcraft.perception.types import EntityMasks
+
+    z = np.zeros_like(structure)
+    return EntityMasks(structure, z if gripper is None else gripper, z.copy())
+
+
+def test_fill_structure_holes_fills_small_enclosed_holes_only():
+    from brickcraft.perception.segmentation import fill_structure_holes
+
+    st = np.zeros((40, 60), bool)
+    st[5:15, 5:15] = True
+    st[8:11, 8:11] = False  # 9-px hole inside a brick face: filled
+    st[5:35, 25:55] = True
+    st[10:30, 30:50] = False  # 400-px courtyard: kept
+    st[20:23, 5:15] = True
+    st[20:23, 9:11] = False  # a notch open to the outside: kept
+    out = fill_structure_holes(_masks(st), 40).structure
+    assert out[8:11, 8:11].all()
+    assert not out[10:30, 30:50].any()
+    assert not out[20:23, 9:11].any()
+    assert np.array_equal(out & st, st)  # nothing removed
+    assert np.array_equal(fill_structure_holes(_masks(st), 0).structure, st)
+
+
+def test_fill_structure_holes_keeps_holes_framed_by_the_gripper():
+    from brickcraft.perception.segmentation import fill_structure_holes
+
+    st = np.zeros((30, 30), bool)
+    grip = np.zeros_like(st)
+    grip[5:15, 5:15] = True
+    grip[8:11, 8:11] = False  # a hole inside the gripper mask: not structure
+    out = fill_structure_holes(_masks(st | np.pad(np.ones((2, 2), bool), ((25, 3), (25, 3))), grip), 40)
+    assert not out.structure[8:11, 8:11].any()
+    assert np.array_equal(out.gripper, grip)
+
+
+def test_resolve_checkpoint_finds_committed_names_and_rejects_unknown():
+    from brickcraft.perception.evaluate import resolve_checkpoint
+
+    assert resolve_checkpoint(DEFAULT_CHECKPOINT.name).endswith(DEFAULT_CHECKPOINT.name)
+    with pytest.raises(FileNotFoundError, match="no_such_weights"):
+        resolve_checkpoint("no_such_weights.pt")
+
+
+def test_pipeline_unet_option_takes_fill_holes_and_rejects_unknown_keys():
+    from brickcraft.perception.pipeline import perception_config
+
+    cfg = perception_config(segmentation={"_stage_": "segmentation.unet", "fill_holes_px": 0})
+    assert cfg.segmentation_opts.fill_holes_px == 0
+    assert perception_config().segmentation_opts.fill_holes_px > 0
+    with pytest.raises(ValueError, match="fill_hole"):
+        perception_config(segmentation={"_stage_": "segmentation.unet", "fill_hole": 3})
