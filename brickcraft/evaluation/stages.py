@@ -169,6 +169,14 @@ class PolicySpecStage(Stage):
 class _PolicyTrialStage(Stage):
     """Shared: keeps the policy built from the last spec (once per stage instance, i.e. per worker)."""
 
+    version = "1"
+    optional_inputs = frozenset({"policy"})
+    cacheable = False
+
+    @_dc.dataclass
+    class Config:
+        pass
+
     def __init__(self, config: Any = None) -> None:
         super().__init__(config)
         self._built: tuple[tuple, Any] | None = None
@@ -188,15 +196,8 @@ class PolicySkillTrialStage(_PolicyTrialStage):
     """One single-step trial (``sim.skill_cases`` spec) with the policy of ``policy`` (default: the scripted
     expert with the spec's config, as ``sim.skill_trial``) in its own fresh world: spec -> SkillTrialResult."""
 
-    version = "1"
     inputs = {"spec": Any, "policy": PolicySpec}
-    optional_inputs = frozenset({"policy"})
     outputs = {"result": Any}
-    cacheable = False
-
-    @_dc.dataclass
-    class Config:
-        pass
 
     def run(self, ctx, spec, policy=None):
         return {"result": run_skill_trial_with(spec, self._policy_for(ctx, spec, policy))}
@@ -206,15 +207,8 @@ class PolicySkillTrialStage(_PolicyTrialStage):
 class PolicyEpisodeStage(_PolicyTrialStage):
     """One long-horizon episode (``sim.episode_cases`` spec) with the policy of ``policy`` (default: scripted)."""
 
-    version = "1"
     inputs = {"spec": Any, "policy": PolicySpec}
-    optional_inputs = frozenset({"policy"})
     outputs = {"episode": EpisodeResult}
-    cacheable = False
-
-    @_dc.dataclass
-    class Config:
-        pass
 
     def run(self, ctx, spec, policy=None):
         return {"episode": run_episode_with(spec, self._policy_for(ctx, spec, policy))}
