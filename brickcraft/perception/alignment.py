@@ -43,6 +43,10 @@ class AlignConfig:
         clean_min_frac: observed-structure blobs smaller than this fraction of the largest one are dropped
             before aligning (stray segmentation specks, loose bricks); 0 keeps everything.
         fallback_motions: when the warp fails the sanity checks, retry with these simpler motions in order.
+        prune_blobs: when the alignment fails (low IoU or a bad warp) and the observed structure has several
+            blobs, retry without one blob at a time, up to this many blobs, keeping a removal only when it
+            raises the aligned IoU (a distractor or a stretch of table labelled structure, away from the
+            structure, drags ECC off; a true part of the structure, removed, can only lower the IoU); 0 = off.
     """
 
     motion: str = "affine"
@@ -58,6 +62,7 @@ class AlignConfig:
     min_mask_px: int = 4
     clean_min_frac: float = 0.2
     fallback_motions: tuple[str, ...] = ("euclidean", "translation")
+    prune_blobs: int = 2
 
 
 _MOTIONS = {"affine": cv2.MOTION_AFFINE, "euclidean": cv2.MOTION_EUCLIDEAN, "translation": cv2.MOTION_TRANSLATION}
@@ -196,6 +201,18 @@ def align_reference(mask_str_rendered: np.ndarray, mask_ref_rendered: np.ndarray
         A Grounding; ``ok=False`` with a reason (and the centroid fallback warp) when alignment fails.
     """
     cfg = cfg or AlignConfig()
+    o = clean_mask(np.asarray(mask_str_observed, dtype=bool), cfg.clean_min_frac)
+    g = _align_once(mask_str_rendered, mask_ref_rendered, o, ignore, cfg)
+    if not g.ok and cfg.prune_blobs > 0 and not g.reason.startswith("empty"):
+        g = _prune_blobs(np.asarray(mask_str_rendered, dtype=bool), np.asarray(mask_ref_rendered, dtype=bool), o,
+                         ignore, cfg, g)
+    return g
+
+
+def _align_once(mask_str_rendered: np.ndarray, mask_ref_rendered: np.ndarray, mask_str_observed: np.ndarray,
+                ignore: np.ndarray | None, cfg: AlignConfig) -> Grounding:
+    """One alignment (no blob pruning); the observed mask is cleaned again (a no-op on a cleaned mask)."""
+    cfg = cfg or AlignConfig()
     r = np.asarray(mask_str_rendered, dtype=bool)
     o = np.asarray(mask_str_observed, dtype=bool)
     ref = np.asarray(mask_ref_rendered, dtype=bool)
@@ -256,9 +273,37 @@ def align_reference(mask_str_rendered: np.ndarray, mask_ref_rendered: np.ndarray
             warp, rho, good = w2, rho2, True
             break
     if not good:
-        return result(fallback, False, why)
-    g = result(warp, True, "")
-    if g.score < cfg.min_iou:
-        g.ok = False
-        g.reason = f"aligned structure IoU {g.score:.2f} < {cfg.min_iou:.2f} (ECC rho {rho:.2f})"
+        g = result(fallback, False, why)
+    else:
+        g = result(warp, True, "")
+        if g.score < cfg.min_iou:
+            g.ok = False
+            g.reason = f"aligned structure IoU {g.score:.2f} < {cfg.min_iou:.2f} (ECC rho {rho:.2f})"
     return g
+
+
+def _prune_blobs(r: np.ndarray, ref: np.ndarray, o: np.ndarray, ignore: np.ndarray | None, cfg: AlignConfig,
+                 g: Grounding) -> Grounding:
+    """Retry a failed alignment without one observed blob at a time (``AlignConfig.prune_blobs``)."""
+    best, mask, dropped = g, o, 0
+    for _ in range(int(cfg.prune_blobs)):
+        n, lab, _, _ = cv2.connectedComponentsWithStats(mask.astype(np.uint8), connectivity=8)
+        if n <= 2:
+            break
+        cand = None
+        for k in range(1, n):
+            m_k = mask & (lab != k)
+            g_k = _align_once(r, ref, m_k, ignore, cfg)
+            if g_k.reason.startswith("empty"):
+                continue
+            if cand is None or g_k.score > cand[0].score:
+                cand = (g_k, m_k)
+        if cand is None or cand[0].score <= best.score:
+            break
+        best, mask = cand
+        dropped += 1
+        if best.ok:
+            break
+    if best is not g and not best.ok:
+        best.reason = f"{best.reason} (after ignoring {dropped} observed blob(s); before: {g.reason})"
+    return best

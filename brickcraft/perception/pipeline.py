@@ -31,9 +31,11 @@ from brickcraft.perception.overlay import make_overlay
 from brickcraft.perception.render import ReferenceRenderer, RenderConfig
 from brickcraft.perception.segmentation import ColorConfig, fill_structure_holes, segment_color, segment_oracle
 from brickcraft.perception.sheet import save_png, step_sheet
-from brickcraft.perception.tracking import TrackConfig, make_tracker
+from brickcraft.perception.tracking import SAM2_DEFAULT_MODEL_CFG, TrackConfig, load_sam2_predictor, make_tracker, \
+    sam2_unavailable
 from brickcraft.perception.types import Condition, EntityMasks, Grounding, SituatedManual, VisualReference
-from brickcraft.perception.verification import VerifyConfig, check_oracle, check_postcondition, check_precondition
+from brickcraft.perception.verification import VerifyConfig, check_oracle, check_postcondition, check_precondition, \
+    rank_placement
 
 
 @dataclass
@@ -53,6 +55,24 @@ class TrackOptions(TrackConfig):
 
     segmenter: str = "unet"
     checkpoint: str = ""
+
+
+@dataclass
+class Sam2Options(TrackConfig):
+    """The optional SAM 2 tracker (``tracking=sam2``): ``checkpoint`` = SAM 2 weights ("" = ``weights/
+    sam2.1_hiera_tiny.pt``), ``model_cfg``, ``device``; ``segmenter`` / ``segmenter_checkpoint`` are ignored
+    (the pipeline re-seeds with the ``segmentation`` option). Missing package or weights fail the config."""
+
+    checkpoint: str = ""
+    model_cfg: str = SAM2_DEFAULT_MODEL_CFG
+    device: str = "cpu"
+    segmenter: str = "unet"
+    segmenter_checkpoint: str = ""
+
+    def __post_init__(self) -> None:
+        why = sam2_unavailable(self.checkpoint, self.model_cfg)
+        if why:
+            raise ValueError(why)
 
 
 @dataclass
@@ -79,13 +99,15 @@ class VisualOptions(VerifyConfig):
     grounding, as ``check_postcondition``), ``after`` (a fresh ECC alignment of the rendered after-structure
     onto the after-image) or ``either`` (accept when one of the two passes; the pipeline's default: in the
     loop the step warp falsely rejected 32 of 186 correct placements, ``either`` none; on randomized steps it
-    accepts more one-stud-off bricks, see docs/pixels.md).
+    accepts more one-stud-off bricks, see docs/pixels.md). With either warp the ranking check
+    (``post_rank``, :func:`~brickcraft.perception.verification.rank_placement`) runs with the step's warp.
     """
 
     mode: str = "post"
     post_warp: str = "either"
 
     def __post_init__(self) -> None:
+        super().__post_init__()
         if self.post_warp not in POST_WARPS:
             raise ValueError(f"verification.visual: post_warp must be one of {', '.join(POST_WARPS)}, "
                              f"got {self.post_warp!r}")
@@ -113,10 +135,20 @@ def visual_postcondition(ref: VisualReference, observed: EntityMasks, grounding:
         return first
     g2 = align_reference(ref.mask_str_after, ref.mask_tgt_after, observed.structure,
                          ignore=observed.gripper | observed.target, cfg=align_cfg)
-    second = check_postcondition(ref, observed, g2, cfg)
+    second = check_postcondition(ref, observed, g2, cfg, rank=False)
     second.details["warp"] = "after"
     if not g2.ok:
         second = Condition(False, second.score, f"after-state not grounded ({g2.reason})", second.details)
+    elif second.ok and cfg.post_rank:
+        # Rank with the step's warp: the after warp is fitted to the designed after-state and absorbs a
+        # one-stud error (a warp shifted by a stud to fit a wrong brick makes that brick look right). Only an
+        # ungrounded step (its warp is the centroid fallback) ranks with the after warp.
+        r_ok, r_det = rank_placement(ref, observed, grounding.warp if grounding.ok else g2.warp, cfg)
+        second.details.update(r_det)
+        if not r_ok:
+            second = Condition(False, second.score, f"{r_det['rank_best']} fits better "
+                               f"({r_det['rank_best_score']:.2f} > designed {r_det['rank_designed']:.2f} + "
+                               f"{cfg.post_rank_margin:.2f})", second.details)
     if first is not None and not second.ok:
         return Condition(False, max(first.score, second.score), f"step warp: {first.reason}; after warp: "
                          f"{second.reason}", {"step": first.details, "after": second.details})
@@ -137,7 +169,7 @@ class OracleVerifyOptions:
 OPTIONS: dict[str, dict[str, type]] = {
     "segmentation": {"oracle": NoOptions, "color": ColorConfig, "unet": UNetOptions},
     "alignment": {"ecc": AlignConfig},
-    "tracking": {"reseg": TrackOptions, "flow": TrackOptions, "oracle": TrackOptions},
+    "tracking": {"reseg": TrackOptions, "flow": TrackOptions, "oracle": TrackOptions, "sam2": Sam2Options},
     "overlay": {"dim": DimOptions, "bbox": BBoxOptions, "none": NoOptions},
     "verification": {"visual": VisualOptions, "oracle": OracleVerifyOptions},
 }
@@ -287,6 +319,7 @@ class PerceptionPipeline:
         self._renderer: ReferenceRenderer | None = None
         self._refs: dict[Any, VisualReference] = {}
         self._seg_fn: Callable[[np.ndarray], EntityMasks] | None = None
+        self._sam2 = None  # the SAM 2 predictor (tracking=sam2), loaded once
         self._frame = None
         self._world = None
         self._step = None
@@ -397,7 +430,12 @@ class PerceptionPipeline:
             self.tracker.reset(frame.rgb, g.mask_ref)
             tracked = self.tracker.update(frame.rgb, frame.seg)
         else:
-            self.tracker = make_tracker(c.tracking, self._segmenter(), tcfg)
+            sam2 = None
+            if c.tracking == "sam2":
+                if self._sam2 is None:
+                    self._sam2 = load_sam2_predictor(opts.checkpoint, opts.model_cfg, opts.device)
+                sam2 = {"predictor": self._sam2}
+            self.tracker = make_tracker(c.tracking, self._segmenter(), tcfg, sam2=sam2)
             tracked = self.tracker.reset(frame.rgb, g.mask_ref, masks)
         manual = self._overlay(frame.rgb, tracked)
         self.current = StepPerception(step.step_id, ref, frame.rgb, masks, g, pre, manual)

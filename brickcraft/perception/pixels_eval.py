@@ -27,13 +27,17 @@ from brickcraft.perception.pipeline import POST_WARPS, PerceptionPipeline, oracl
 
 
 def eval_post_warps(segmenter: str = "unet", n: int = 200, seed: int = 7, checkpoint: str = "",
-                    fill_holes_px: int = 0, added_ious: tuple[float, ...] = ()) -> dict:
+                    fill_holes_px: int = 0, added_ious: tuple[float, ...] = (),
+                    rank_margins: tuple[float, ...] = ()) -> dict:
     """Post-condition false-accept / false-reject per ``post_warp`` over ``n`` randomized steps.
 
     The scenes are drawn exactly as in :func:`brickcraft.perception.evaluate.eval_verification` (same rng calls),
     so ``step`` reproduces that function's post-condition numbers. ``checkpoint``: U-Net weights (a path or a
     name in ``weights/``); ``fill_holes_px``: :func:`fill_structure_holes` on the masks (0: off, as the raw
     segmenter); ``added_ious``: also report these ``added_iou`` thresholds (keys ``<warp>@<threshold>``).
+    Each warp is reported with the default ranking check (key ``<warp>``, ``post_rank`` on) and without it
+    (``<warp>/norank``, the rule before); ``rank_margins``: also these ``post_rank_margin`` values
+    (``<warp>/rank<margin>``).
     """
     import dataclasses
 
@@ -52,6 +56,11 @@ def eval_post_warps(segmenter: str = "unet", n: int = 200, seed: int = 7, checkp
 
     cfg = VerifyConfig()
     variants = {w: (w, cfg) for w in POST_WARPS}
+    for w in POST_WARPS:
+        variants[f"{w}/norank"] = (w, dataclasses.replace(cfg, post_rank=False))
+    for m in rank_margins:
+        for w in POST_WARPS:
+            variants[f"{w}/rank{m:g}"] = (w, dataclasses.replace(cfg, post_rank_margin=float(m)))
     for a in added_ious:
         for w in POST_WARPS:
             variants[f"{w}@{a:g}"] = (w, dataclasses.replace(cfg, added_iou=float(a)))
@@ -171,6 +180,7 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--checkpoint", default="", help="U-Net weights (path or name in weights/; default unet_seg.pt)")
     p.add_argument("--fill-holes", type=int, default=0, help="fill structure holes up to this many px (0: off)")
     p.add_argument("--added-iou", type=float, nargs="*", default=[], help="extra added_iou thresholds to report")
+    p.add_argument("--rank-margins", type=float, nargs="*", default=[], help="extra post_rank_margin values to report")
     e = sub.add_parser("episodes")
     e.add_argument("--designs", nargs="+", default=["castle"])
     e.add_argument("--seeds", type=int, default=6)
@@ -181,7 +191,8 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--out", default="")
     a = ap.parse_args(argv)
     if a.what == "post":
-        rep = eval_post_warps(a.segmenter, a.n, a.seed, a.checkpoint, a.fill_holes, tuple(a.added_iou))
+        rep = eval_post_warps(a.segmenter, a.n, a.seed, a.checkpoint, a.fill_holes, tuple(a.added_iou),
+                              tuple(a.rank_margins))
     elif a.what == "episodes":
         rep = run_episodes(a.designs, a.seeds, a.pipeline, a.first_seed)
         rep = {k: v for k, v in rep.items() if k != "rows"}

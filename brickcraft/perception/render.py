@@ -19,6 +19,11 @@ from brickcraft.sim.camera import CameraModel, Frame, Lighting, nominal_workspac
 from brickcraft.sim.geometry import (NOMINAL_OFFSET_STUDS, PLATE_ORIGIN_M, PLATE_STUDS, PLATE_THICKNESS_M,
                                      STUD_DIAMETER_M, STUD_HEIGHT_M, brick_pose_m)
 
+#: The misplacements the post-condition's ranking check renders (name, (dx, dy) studs): one stud off either way
+#: along x and y, two off along x (see ``verification.rank_placement``).
+ALTERNATIVE_SHIFTS: tuple[tuple[str, tuple[int, int]], ...] = (
+    ("x+1", (1, 0)), ("x-1", (-1, 0)), ("y+1", (0, 1)), ("y-1", (0, -1)), ("x+2", (2, 0)), ("x-2", (-2, 0)))
+
 #: Brick colours (RGBA, 0..1) by name; unknown names fall back to grey.
 BRICK_RGBA: dict[str, tuple[float, float, float, float]] = {
     "red": (0.80, 0.10, 0.10, 1.0),
@@ -228,7 +233,8 @@ class ReferenceRenderer:
 
     def render_step(self, before: Structure, ref: Any, after: Structure | None = None, tgt: Any = None,
                     camera: CameraModel | None = None, offset_studs: tuple[int, int] = NOMINAL_OFFSET_STUDS,
-                    step_id: int | str = 0) -> VisualReference:
+                    step_id: int | str = 0,
+                    alternatives: Iterable[tuple[str, tuple[int, int]]] = ALTERNATIVE_SHIFTS) -> VisualReference:
         """Render the expected state before (and after) a step.
 
         Args:
@@ -239,6 +245,8 @@ class ReferenceRenderer:
             camera: default the nominal workspace camera at the configured size.
             offset_studs: where the design's stud (0, 0) lies on the baseplate.
             step_id: copied into the result.
+            alternatives: (name, (dx, dy)) target shifts in studs whose after-states are rendered too
+                (``VisualReference.alt_after``; one render each, ~8 ms at 96 px); ``()``: none.
         """
         cam = camera or nominal_workspace_camera(self.cfg.width, self.cfg.height)
         frame, ids = self._render_structure(before, cam, offset_studs)
@@ -257,14 +265,21 @@ class ReferenceRenderer:
                 new = [b for b in after if b.id not in before]
                 tb = new[0] if new else None
             vr.mask_tgt_after = (f2.seg == ids2[tb.id]) if tb is not None else np.zeros(f2.seg.shape, dtype=bool)
+            if tb is not None:
+                rest = after.without(tb.id)
+                for name, (dx, dy) in alternatives:
+                    moved = tb.moved((tb.pos[0] + int(dx), tb.pos[1] + int(dy), tb.pos[2]))
+                    f3, ids3 = self._render_structure(rest.with_brick(moved), cam, offset_studs)
+                    vr.alt_after[str(name)] = (f3.mask_of(ids3.values()), f3.seg == ids3[moved.id])
         return vr
 
     def render_plan_step(self, step: Any, camera: CameraModel | None = None,
-                         offset_studs: tuple[int, int] = NOMINAL_OFFSET_STUDS) -> VisualReference:
+                         offset_studs: tuple[int, int] = NOMINAL_OFFSET_STUDS,
+                         alternatives: Iterable[tuple[str, tuple[int, int]]] = ALTERNATIVE_SHIFTS) -> VisualReference:
         """Render a ``PlanStep``-like object (``step_id``, ``ref``, ``tgt``, ``before``, ``after``)."""
         for attr in ("before", "after"):
             if not hasattr(step, attr):
                 raise TypeError(f"render_plan_step: {type(step).__name__} has no {attr!r} (need a PlanStep)")
         return self.render_step(step.before, getattr(step, "ref", None), step.after, getattr(step, "tgt", None),
-                                camera, offset_studs, getattr(step, "step_id", 0))
+                                camera, offset_studs, getattr(step, "step_id", 0), alternatives)
 

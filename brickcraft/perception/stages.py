@@ -11,7 +11,7 @@ from brickcraft.perception.overlay import overlay_bbox, overlay_dim, overlay_non
 from brickcraft.perception.pipeline import PerceptionConfig, perception_config
 from brickcraft.perception.render import ReferenceRenderer, RenderConfig
 from brickcraft.perception.segmentation import ColorConfig, segment_color, segment_oracle
-from brickcraft.perception.tracking import TrackConfig, make_tracker
+from brickcraft.perception.tracking import SAM2_DEFAULT_MODEL_CFG, TrackConfig, make_tracker, sam2_unavailable
 from brickcraft.perception.unet_config import TrainConfig
 from brickcraft.perception.types import Condition, EntityMasks, Grounding, SituatedManual, VisualReference
 from brickcraft.perception.verification import VerifyConfig, check_oracle, check_postcondition, check_precondition
@@ -28,7 +28,7 @@ def _log(ctx: Any):
 class RenderReferenceStage(Stage):
     """Render the expected state before / after a plan step from the nominal workspace camera."""
 
-    version = "1"
+    version = "2"  # 2: also the misplaced after-states (VisualReference.alt_after) for the ranking check
     seeded = False
     inputs = {"step": PlanStep, "camera": CameraModel}
     optional_inputs = frozenset({"camera"})
@@ -215,6 +215,59 @@ for _kind in ("reseg", "flow", "oracle"):
                                                                      "__doc__": f"Mask tracking: {_kind}."})
     _cls.__module__ = __name__
     register(f"tracking.{_kind}")(_cls)
+
+
+@dataclass
+class Sam2TrackStageConfig:
+    """The optional SAM 2 tracker: ``checkpoint`` = SAM 2 weights ("" = ``brickcraft/perception/weights/
+    sam2.1_hiera_tiny.pt``, not committed), ``model_cfg`` = its SAM 2 model config, ``device`` = torch device;
+    ``segmenter`` / ``segmenter_checkpoint`` = the segmenter (and U-Net weights) for the first frame and
+    re-seeding; the rest as :class:`TrackConfig`. Refuses (at validation) when ``sam2`` or the weights are missing.
+    """
+
+    checkpoint: str = ""
+    model_cfg: str = SAM2_DEFAULT_MODEL_CFG
+    device: str = "cpu"
+    segmenter: str = "unet"
+    segmenter_checkpoint: str = ""
+    max_jump_px: float = 12.0
+    min_area_px: int = 3
+    reseed_every: int = 5
+    clip_ref_to_structure: bool = True
+
+    def __post_init__(self) -> None:
+        why = sam2_unavailable(self.checkpoint, self.model_cfg)
+        if why:
+            raise ValueError(why)
+
+
+_SAM2: dict[tuple, Any] = {}
+
+
+@register("tracking.sam2")
+class TrackSam2Stage(_TrackStage):
+    """Mask tracking: sam2 (optional; needs the sam2 package and local weights)."""
+
+    Config = Sam2TrackStageConfig
+    kind = "sam2"
+
+    def run(self, ctx: Any, frame: Frame, grounding: Grounding, state: Any = None, masks: EntityMasks | None = None,
+            ids: dict | None = None) -> dict[str, Any]:
+        c = self.config
+        if state is None:
+            from brickcraft.perception.tracking import load_sam2_predictor
+
+            key = (c.checkpoint, c.model_cfg, c.device)
+            if key not in _SAM2:
+                _SAM2[key] = load_sam2_predictor(c.checkpoint, c.model_cfg, c.device)
+            tcfg = TrackConfig(max_jump_px=c.max_jump_px, min_area_px=c.min_area_px, reseed_every=c.reseed_every,
+                               clip_ref_to_structure=c.clip_ref_to_structure)
+            state = make_tracker("sam2", _segmenter(c.segmenter, c.segmenter_checkpoint), tcfg,
+                                 sam2={"predictor": _SAM2[key]})
+            out = state.reset(frame.rgb, grounding.mask_ref, masks)
+        else:
+            out = state.update(frame.rgb, frame.seg)
+        return {"masks": out, "state": state}
 
 
 # --- overlay -------------------------------------------------------------------------------------------------------
@@ -438,7 +491,7 @@ class PerceptionPipelineStage(Stage):
     """The perception pipeline's configuration (segmentation, alignment, tracking, overlay, verification) for
     ``sim.execute_plan``'s ``perception`` input; the executor builds the live pipeline in its own world."""
 
-    version = "1"
+    version = "2"  # 2: verification options carry post_rank*, tracking may be sam2
     seeded = False
     outputs = {"perception": PerceptionConfig}
     Config = PipelineStageConfig

@@ -9,11 +9,17 @@ current gripper / held-brick pixels`` and differs in how it keeps the gripper an
 * ``flow``: propagate the previous masks with DIS optical flow (backward warp of the masks), re-seeding from
   the segmenter every ``reseed_every`` frames (and whenever a mask vanishes).
 * ``oracle``: the simulator's segmentation buffer every frame (needs the ids).
+* ``sam2`` (optional, not a dependency): SAM 2's image predictor prompted every frame with a box around each
+  previous mask (gripper, held brick), re-seeding from the segmenter like ``flow``. Runs only when the ``sam2``
+  package is importable and its checkpoint exists locally; otherwise :func:`sam2_unavailable` names what is
+  missing and the stage / pipeline config refuses the option before the run.
 """
 
 from __future__ import annotations
 
+import importlib.util
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Callable, Iterable
 
 import cv2
@@ -226,9 +232,133 @@ class OracleTracker(_Base):
         return self._finish(m)
 
 
+# --- SAM 2 (optional) -----------------------------------------------------------------------------------------
+#: Where ``checkpoint: ""`` looks for the SAM 2 weights (not committed: download them there).
+SAM2_DEFAULT_CHECKPOINT = Path(__file__).resolve().parent / "weights" / "sam2.1_hiera_tiny.pt"
+SAM2_DEFAULT_MODEL_CFG = "configs/sam2.1/sam2.1_hiera_t.yaml"
+SAM2_INSTALL = "pip install 'git+https://github.com/facebookresearch/sam2.git'"
+SAM2_WEIGHTS_URL = "https://dl.fbaipublicfiles.com/segment_anything_2/092824/sam2.1_hiera_tiny.pt"
+
+
+def sam2_checkpoint_path(checkpoint: str = "") -> Path:
+    """The SAM 2 weights file ``checkpoint`` names ("" = :data:`SAM2_DEFAULT_CHECKPOINT`)."""
+    return Path(checkpoint).expanduser() if checkpoint else SAM2_DEFAULT_CHECKPOINT
+
+
+def sam2_unavailable(checkpoint: str = "", model_cfg: str = SAM2_DEFAULT_MODEL_CFG) -> str | None:
+    """Why the ``sam2`` tracker cannot run here (one message naming everything missing and the fix), or None.
+
+    Checks, without importing it, that the ``sam2`` package is installed, that its model config ``model_cfg``
+    exists (a path, or a name inside the package, as ``sam2.build_sam.build_sam2`` resolves it) and that the
+    checkpoint file exists.
+    """
+    problems = []
+    spec = importlib.util.find_spec("sam2")
+    if spec is None:
+        problems.append(f"the optional package 'sam2' is not installed (install it: {SAM2_INSTALL})")
+    elif model_cfg and not Path(model_cfg).is_file():
+        roots = [Path(p) for p in (spec.submodule_search_locations or ())]
+        name = model_cfg if model_cfg.endswith(".yaml") else model_cfg + ".yaml"
+        if not any((r / name).is_file() for r in roots):
+            problems.append(f"model_cfg {model_cfg!r} is neither a file nor a config of the installed sam2 package "
+                            f"(e.g. {SAM2_DEFAULT_MODEL_CFG!r})")
+    ckpt = sam2_checkpoint_path(checkpoint)
+    if not ckpt.is_file():
+        problems.append(f"its weights {str(ckpt)!r} do not exist (download {SAM2_WEIGHTS_URL} there, or set "
+                        f"tracking.checkpoint to a local SAM 2 checkpoint and tracking.model_cfg to its config)")
+    if not problems:
+        return None
+    return "tracking.sam2 cannot run: " + "; ".join(problems) + \
+        ". SAM 2 is optional: tracking=flow (default), reseg or oracle need nothing extra."
+
+
+def load_sam2_predictor(checkpoint: str = "", model_cfg: str = SAM2_DEFAULT_MODEL_CFG, device: str = "cpu"):
+    """``sam2.sam2_image_predictor.SAM2ImagePredictor`` for the local weights (imports ``sam2`` here only).
+
+    Raises:
+        RuntimeError: :func:`sam2_unavailable`'s message when the package, config or weights are missing.
+    """
+    why = sam2_unavailable(checkpoint, model_cfg)
+    if why:
+        raise RuntimeError(why)
+    from sam2.build_sam import build_sam2  # noqa: PLC0415 (optional dependency)
+    from sam2.sam2_image_predictor import SAM2ImagePredictor  # noqa: PLC0415
+
+    model = build_sam2(model_cfg, str(sam2_checkpoint_path(checkpoint)), device=device)
+    return SAM2ImagePredictor(model)
+
+
+class Sam2Tracker(_Base):
+    """SAM 2 promptable segmentation as a tracker: every frame, each previous gripper / held-brick mask becomes
+    a box prompt (grown by ``max_jump_px``) for SAM 2's image predictor; blobs are associated as in ``reseg``;
+    the segmenter re-seeds every ``reseed_every`` frames and whenever the gripper mask vanishes. The structure
+    mask is the last segmented one (the structure stands still during a step).
+
+    Args:
+        predictor: an object with ``set_image(rgb)`` and ``predict(box=..., multimask_output=False) -> (masks,
+            scores, logits)`` (SAM 2's ``SAM2ImagePredictor``; :func:`load_sam2_predictor` builds it).
+        segmenter: masks for the first frame (when ``reset`` gets none) and for re-seeding.
+    """
+
+    name = "sam2"
+
+    def __init__(self, predictor, segmenter: Segmenter | None = None, cfg: TrackConfig | None = None) -> None:
+        super().__init__(cfg)
+        self.predictor = predictor
+        self.segmenter = segmenter
+
+    def _first(self, rgb, masks):
+        if masks is None:
+            if self.segmenter is None:
+                raise ValueError("sam2 tracker: reset() needs masks when no segmenter is given")
+            masks = self.segmenter(rgb)
+        return masks
+
+    def _box(self, mask: np.ndarray) -> np.ndarray:
+        ys, xs = np.nonzero(mask)
+        m = float(self.cfg.max_jump_px)
+        h, w = mask.shape
+        return np.array([max(0.0, xs.min() - m), max(0.0, ys.min() - m), min(w - 1.0, xs.max() + m),
+                         min(h - 1.0, ys.max() + m)], dtype=np.float32)
+
+    def _prompted(self, prev: np.ndarray) -> np.ndarray:
+        if not prev.any():
+            return prev
+        masks, _, _ = self.predictor.predict(box=self._box(prev), multimask_output=False)
+        new = np.asarray(masks)[0] > 0.5 if np.asarray(masks).ndim == 3 else np.asarray(masks) > 0.5
+        c = self.cfg
+        return associate(new, prev, c.max_jump_px, c.min_area_px, reacquire=False)
+
+    def update(self, rgb: np.ndarray, seg: np.ndarray | None = None) -> EntityMasks:
+        self.frame_index += 1
+        prev = self.masks
+        c = self.cfg
+        reseed = self.segmenter is not None and (
+            (c.reseed_every > 0 and self.frame_index % c.reseed_every == 0) or not prev.gripper.any())
+        if reseed:
+            new = self.segmenter(rgb)
+            m = EntityMasks(new.structure, associate(new.gripper, prev.gripper, c.max_jump_px, c.min_area_px),
+                            associate(new.target, prev.target, c.max_jump_px, c.min_area_px))
+        else:
+            self.predictor.set_image(np.ascontiguousarray(rgb))
+            grip = self._prompted(prev.gripper)
+            tgt = self._prompted(prev.target) & ~grip
+            m = EntityMasks(prev.structure, grip, tgt)
+        return self._finish(m)
+
+
 def make_tracker(kind: str, segmenter: Segmenter | None = None, cfg: TrackConfig | None = None,
-                 **oracle_ids) -> _Base:
-    """Build a tracker by name (``reseg``, ``flow``, ``oracle``)."""
+                 sam2: dict | None = None, **oracle_ids) -> _Base:
+    """Build a tracker by name (``reseg``, ``flow``, ``oracle``, ``sam2``).
+
+    ``sam2``: ``{"checkpoint", "model_cfg", "device"}`` for the optional SAM 2 tracker (or ``{"predictor": obj}``).
+    """
+    if kind == "sam2":
+        opts = dict(sam2 or {})
+        pred = opts.pop("predictor", None)
+        if pred is None:
+            pred = load_sam2_predictor(**opts)
+        return Sam2Tracker(pred, segmenter, cfg)
     if kind == "reseg":
         if segmenter is None:
             raise ValueError("reseg tracker needs a segmenter")
@@ -237,4 +367,4 @@ def make_tracker(kind: str, segmenter: Segmenter | None = None, cfg: TrackConfig
         return FlowTracker(segmenter, cfg)
     if kind == "oracle":
         return OracleTracker(cfg=cfg, **oracle_ids)
-    raise ValueError(f"unknown tracker {kind!r}; known: reseg, flow, oracle")
+    raise ValueError(f"unknown tracker {kind!r}; known: reseg, flow, oracle, sam2")

@@ -117,6 +117,9 @@ class VisualReference:
         mask_tgt_after: bool[H,W], the target brick in its place after the step.
         step_id: the plan step this renders.
         brick_masks: brick id -> bool[H,W] visible pixels of each brick before the step (per-brick checks).
+        alt_after: misplacement name (``x+1``, ``y-1``, ...) -> (mask_str_after, mask_tgt_after) of the after-state
+            with the target moved by that many studs: the post-condition's ranking check (the designed pose
+            must fit the observation about as well as the best of these).
     """
 
     rgb: np.ndarray
@@ -127,6 +130,7 @@ class VisualReference:
     mask_tgt_after: np.ndarray | None = None
     step_id: int | str = 0
     brick_masks: dict[str, np.ndarray] = field(default_factory=dict)
+    alt_after: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
 
 
 @dataclass

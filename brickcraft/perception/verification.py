@@ -7,7 +7,10 @@ Post-condition: after the skill, the observation matches the rendered assembled 
 warped with the step's grounding warp (the camera and the structure did not move), then two IoUs must pass:
 the whole structure (``post_iou``) and the added brick's region (``added_iou``: expected target pixels vs.
 observed structure pixels that the structure did not cover before), which is what tells a brick placed one
-stud off from a right one.
+stud off from a right one. The ranking check (``post_rank``) then compares the designed after-state with the
+same after-state with the target moved one stud along x or y, two along x, or missing, all under the step's
+warp and only near the target: the designed pose must fit about as well as the best of them (a brick one stud
+off along y, the camera's depth direction, moves only 1-2 px in a 96-px image and passes the IoUs otherwise).
 """
 
 from __future__ import annotations
@@ -21,6 +24,9 @@ import numpy as np
 from brickcraft.bricks.model import Structure
 from brickcraft.perception.alignment import AlignConfig, align_reference, warp_mask
 from brickcraft.perception.types import Condition, EntityMasks, Grounding, VisualReference, iou
+
+
+RANK_SCORES = ("corr", "iou")
 
 
 @dataclass
@@ -44,6 +50,15 @@ class VerifyConfig:
             structure (a one-pixel misfit costs about boundary/area of IoU, ~0.4 for one brick at 96 px,
             ~0.2 for a castle); 0 = a fixed ``pre_iou``.
         pre_iou_floor: the scaled threshold never goes below this.
+        post_rank: post-condition: also require that the designed pose fits the observation near the target at
+            least as well as each rendered misplacement (``VisualReference.alt_after`` and the target missing)
+            minus ``post_rank_margin``, all under the step's warp (:func:`rank_placement`); False = the IoU checks
+            alone (the rule before; 16.2 % false accepts on the randomized steps of docs/pixels.md).
+        post_rank_margin: how much better (score in the window) a misplacement must fit to reject the step.
+        post_rank_window_px: the window: the union of every candidate's warped target mask, dilated by this.
+        post_rank_score: ``corr`` (normalized cross-correlation of the Gaussian-blurred masks, sigma
+            ``post_rank_blur_px``; less sensitive to single-pixel segmentation noise) or ``iou`` (binary IoU).
+        post_rank_blur_px: the blur of ``corr``.
     """
 
     pre_iou: float = 0.75
@@ -57,6 +72,16 @@ class VerifyConfig:
     before_margin_px: int = 1
     pre_iou_boundary: float = 1.0
     pre_iou_floor: float = 0.55
+    post_rank: bool = True
+    post_rank_margin: float = 0.02
+    post_rank_window_px: int = 2
+    post_rank_score: str = "corr"
+    post_rank_blur_px: float = 1.0
+
+    def __post_init__(self) -> None:
+        if self.post_rank_score not in RANK_SCORES:
+            raise ValueError(f"verification: post_rank_score must be one of {', '.join(RANK_SCORES)}, got "
+                             f"{self.post_rank_score!r}")
 
 
 def _dilate(mask: np.ndarray, px: int) -> np.ndarray:
@@ -135,18 +160,72 @@ def check_precondition(ref: VisualReference, observed: EntityMasks, grounding: G
     return Condition(not reasons, float(min(grounding.score, min_cover)), "; ".join(reasons), details), grounding
 
 
+def rank_placement(ref: VisualReference, observed: EntityMasks, warp: np.ndarray,
+                   cfg: VerifyConfig | None = None) -> tuple[bool, dict]:
+    """Does the designed after-state explain the observation near the target about as well as any misplacement?
+
+    Every candidate (the designed after-state, each ``ref.alt_after`` misplacement, and the before-state =
+    target missing) is warped with ``warp`` (the step's grounding); its score compares its structure mask with
+    the observed structure inside a window (the union of all candidates' warped target masks, dilated by
+    ``post_rank_window_px``), gripper and held-brick pixels left out: ``corr`` = normalized cross-correlation of
+    the blurred masks, ``iou`` = IoU. Accept when the designed score is at least the best other score minus
+    ``post_rank_margin``. Without rendered alternatives it accepts (``details`` say so). Returns (ok, details)
+    with the scores and the best alternative.
+    """
+    cfg = cfg or VerifyConfig()
+    if not getattr(ref, "alt_after", None):  # also a VisualReference pickled before alt_after existed
+        return True, {"rank": "no alternatives rendered"}
+    shape = observed.shape
+    cands = {"designed": (ref.mask_str_after, ref.mask_tgt_after), **ref.alt_after}
+    win = np.zeros(shape, dtype=bool)
+    for _, mt in cands.values():
+        win |= warp_mask(mt, warp, shape)
+    win = _dilate(win, cfg.post_rank_window_px)
+    cands["missing"] = (ref.mask_str, None)
+    valid = ~_dilate(observed.gripper | observed.target, cfg.ignore_dilate_px)
+    if cfg.post_rank_score == "iou":
+        obs = observed.structure & win
+        scores = {k: iou(warp_mask(ms, warp, shape) & win, obs, valid) for k, (ms, _) in cands.items()}
+    else:
+        sel = win & valid
+        sig = float(cfg.post_rank_blur_px)
+
+        def soft(m: np.ndarray, w: np.ndarray | None) -> np.ndarray:
+            f = m.astype(np.float32)
+            if w is not None:
+                f = cv2.warpAffine(f, np.asarray(w, dtype=np.float32), (shape[1], shape[0]), flags=cv2.INTER_LINEAR)
+            return cv2.GaussianBlur(f, (0, 0), sig) if sig > 0 else f
+
+        o = soft(observed.structure, None)[sel]
+        o = o - o.mean() if o.size else o
+        scores = {}
+        for k, (ms, _) in cands.items():
+            e = soft(ms, warp)[sel]
+            e = e - e.mean() if e.size else e
+            den = float(np.sqrt((e * e).sum() * (o * o).sum()))
+            scores[k] = float((e * o).sum() / den) if den > 1e-9 else 0.0
+    des = scores.pop("designed")
+    best = max(scores, key=scores.get)
+    ok = des >= scores[best] - cfg.post_rank_margin
+    return bool(ok), {"rank_designed": des, "rank_best": best, "rank_best_score": scores[best],
+                      "rank_scores": scores}
+
+
 def check_postcondition(ref: VisualReference, observed: EntityMasks, grounding: Grounding,
-                        cfg: VerifyConfig | None = None) -> Condition:
+                        cfg: VerifyConfig | None = None, rank: bool | None = None) -> Condition:
     """Does the observation after the skill match the rendered assembled state?
 
     Checks: whole-structure IoU >= ``post_iou``; added-region IoU >= ``added_iou``; target coverage >=
-    ``cover_min``; unexplained observed structure pixels <= ``extra_max_frac`` of a brick.
+    ``cover_min``; unexplained observed structure pixels <= ``extra_max_frac`` of a brick; with ``post_rank``,
+    the designed pose fits at least as well as every rendered misplacement (:func:`rank_placement`, with this
+    grounding's warp).
 
     Args:
         ref: the step's reference (needs ``mask_str_after`` and ``mask_tgt_after``).
         observed: masks segmented from the image after the skill.
         grounding: the step's grounding (its warp maps rendered to observed pixels).
         cfg: thresholds.
+        rank: run the ranking check (None: ``cfg.post_rank``).
     """
     cfg = cfg or VerifyConfig()
     if ref.mask_str_after is None or ref.mask_tgt_after is None:
@@ -174,6 +253,12 @@ def check_postcondition(ref: VisualReference, observed: EntityMasks, grounding: 
         reasons.append(f"target covered {cov:.2f} < {cfg.cover_min:.2f}")
     if extra > extra_max:
         reasons.append(f"{extra} unexpected structure px > {extra_max:.0f}")
+    if (cfg.post_rank if rank is None else rank) and not reasons:
+        r_ok, r_det = rank_placement(ref, observed, w, cfg)
+        details.update(r_det)
+        if not r_ok:
+            reasons.append(f"{r_det['rank_best']} fits better ({r_det['rank_best_score']:.2f} > designed "
+                           f"{r_det['rank_designed']:.2f} + {cfg.post_rank_margin:.2f})")
     ok = not reasons
     if not grounding.ok:  # the fallback warp was used; the IoUs still decide, the reason says so
         reasons.append(f"step was not grounded ({grounding.reason})")

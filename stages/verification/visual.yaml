@@ -12,3 +12,8 @@ extra_margin_px: 2
 min_brick_px: 8
 pre_iou_boundary: 1.0   # pre threshold = min(pre_iou, 1 - 1.0 * boundary_px / area_px) of the expected structure
 pre_iou_floor: 0.55
+post_rank: true         # post: the designed pose must fit at least as well as x+-1, y+-1, x+-2, missing (- margin)
+post_rank_margin: 0.02
+post_rank_window_px: 2
+post_rank_score: corr   # corr (blurred-mask correlation) or iou
+post_rank_blur_px: 1.0

@@ -87,3 +87,23 @@ def test_alignment_on_rendered_scenes(scenes, renderer):
         ious.append(iou(g.mask_ref, sc.seg == sc.body_of[ref.id]))
     assert all(oks)
     assert np.median(ious) >= 0.8, ious
+
+
+def test_a_distractor_blob_is_pruned_after_a_failed_alignment():
+    """A blob labelled structure away from the structure (a distractor, a stretch of table) drags ECC off; the
+    retry without it grounds. A true part of the structure is never dropped (dropping it lowers the IoU)."""
+    r, ref = _structure()
+    w_true = np.array([[1, 0, 6.0], [0, 1, -3.0]], np.float32)
+    o = warp_mask(r, w_true, r.shape)
+    distractor = np.zeros_like(o)
+    distractor[10:30, 70:92] = True  # 440 px, as large as the structure's biggest part
+    g0 = align_reference(r, ref, o | distractor, cfg=AlignConfig(prune_blobs=0))
+    assert not g0.ok
+    g = align_reference(r, ref, o | distractor)
+    assert g.ok, g.reason
+    assert iou(g.mask_ref, warp_mask(ref, w_true, r.shape)) > 0.9
+    # one wrong blob and nothing else: still a reported failure, never an exception
+    other = np.zeros_like(o)
+    other[5:15, 5:90] = True
+    bad = align_reference(r, ref, other)
+    assert not bad.ok and bad.reason

@@ -47,7 +47,34 @@ def test_postcondition_accepts_right_and_rejects_wrong_placement(scenes, rendere
         assert not c.ok, (dx, c)
     missing = check_postcondition(vr, obs_before, g)
     assert not missing.ok and "added-brick" in missing.reason
+    assert set(vr.alt_after) == {"x+1", "x-1", "y+1", "y-1", "x+2", "x-2"}
 
+
+@pytest.mark.parametrize("design,n", [("castle", 7), ("house", 5), ("pyramid", 3)])
+def test_ranking_rejects_one_stud_off_along_y(scenes, renderer, design, n):
+    """One stud off along y (the camera's depth direction) moves the brick 1-2 px: the IoU checks alone
+    (``post_rank: false``) accept it in these scenes; the ranking check sees that the y-shifted render fits
+    better, and still accepts the right placement."""
+    from brickcraft.perception.pipeline import visual_postcondition
+    from brickcraft.perception.verification import VerifyConfig, rank_placement
+
+    rng = np.random.default_rng(5)
+    full = design_structure(design)
+    before, after, tgt = full.subset(full.ids[:n]), full.subset(full.ids[:n + 1]), full.bricks[n]
+    vr = renderer.render_step(before, before.bricks[-1].id, after, tgt.id)
+    offset, cam = NOMINAL_OFFSET_STUDS, nominal_workspace_camera().jittered(rng, 3.0, 1.0)
+    pre, g = check_precondition(vr, _observe(scenes, rng, before, offset, cam))
+    assert pre.ok, pre.reason
+    right = _observe(scenes, rng, after, offset, cam)
+    assert visual_postcondition(vr, right, g, VerifyConfig(), "either").ok
+    ok, det = rank_placement(vr, right, g.warp)
+    assert ok, det
+    off = before.with_brick(tgt.moved((tgt.pos[0], tgt.pos[1] + 1, tgt.pos[2])))
+    wrong = _observe(scenes, rng, off, offset, cam)
+    assert visual_postcondition(vr, wrong, g, VerifyConfig(post_rank=False), "either").ok  # the old gap
+    new = visual_postcondition(vr, wrong, g, VerifyConfig(), "either")
+    assert not new.ok and "fits better" in new.reason, new
+    assert not check_postcondition(vr, wrong, g).ok  # the step warp's check ranks too
 
 def test_precondition_rejects_a_different_structure(scenes, renderer):
     rng = np.random.default_rng(3)

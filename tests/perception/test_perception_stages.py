@@ -29,6 +29,14 @@ def test_every_option_yaml_names_a_registered_stage_with_valid_fields():
         fields = reg[name].config_fields()
         unknown = set(data) - set(fields)
         assert not unknown, f"{p}: unknown config keys {unknown}"
+        if name == "tracking.sam2":  # optional: its Config refuses when sam2 or its weights are missing
+            from brickcraft.perception.tracking import sam2_unavailable
+
+            why = sam2_unavailable(data.get("checkpoint", ""), data.get("model_cfg", ""))
+            if why:
+                with pytest.raises(ValueError, match="tracking.sam2 cannot run"):
+                    reg[name].Config(**data)
+                continue
         reg[name].Config(**data)  # builds
 
 

@@ -93,8 +93,10 @@ def test_config_from_option_dicts_checks_names_and_keys():
     assert cfg.verification_opts.post_iou == 0.8
     with pytest.raises(ValueError, match="unknown key.*'post_io'.*post_iou"):
         perception_config(verification={"_stage_": "verification.visual", "post_io": 0.8})
-    with pytest.raises(ValueError, match="unknown option 'tracking.sam2'"):
-        perception_config(tracking={"_stage_": "tracking.sam2"})
+    with pytest.raises(ValueError, match="unknown option 'tracking.sam3'"):
+        perception_config(tracking={"_stage_": "tracking.sam3"})
+    with pytest.raises(ValueError, match="post_rank_score must be one of corr, iou"):
+        perception_config(verification={"_stage_": "verification.visual", "post_rank_score": "l2"})
 
 
 def test_recipe_validation_catches_unknown_perception_keys():
