@@ -65,10 +65,18 @@ class LearnedConfig:
         tracker: ``reseg`` or ``flow``.
         min_align_score: grounding with a lower ECC score counts as failed (0 = trust ``Grounding.ok``).
         open_below: a commanded gripper below this is "open".
-        press_force_n: wrist force z that marks the press phase (bookkeeping only).
+        press_force_n: wrist force z that marks the press phase, and the force guard's threshold.
+        force_guard: the scripted expert's force-guarded press as the low-level controller's rule: once the
+            wrist force z reaches ``press_force_n`` while the gripper is commanded closed, commanded heights go no
+            lower than the last command before it (until the skill ends). The demonstrations' press commands
+            were clamped the same way, so the policy is trained on actions of this controller.
+        guard_cycles: consecutive cycles of that force that count as contact (a single-cycle spike is the held
+            brick's inertia when a chunk starts with a fast move).
         retreat_m: rise above the release height that ends the skill.
         retreat_cycles: cycles after the release that end the skill even without that rise.
         max_cycles: hard cycle limit of one skill execution (learned cycles; the handover carry is extra).
+        execute_steps: actions executed per predicted chunk before predicting again (0 = the checkpoint's
+            ``action_horizon``, 8); fewer means more frequent re-planning from fresh force and images.
         handover: ``above``: when the held brick is farther than ``handover_min_m`` from the pose the
             demonstrations start at (above the target, e.g. right after the pick at the feeder), first carry it
             there with a scripted min-jerk move (the scripted expert's ``lift`` + ``above`` waypoints, from the
@@ -90,9 +98,12 @@ class LearnedConfig:
     min_align_score: float = 0.0
     open_below: float = 0.5
     press_force_n: float = 10.0
+    force_guard: bool = True
+    guard_cycles: int = 2
     retreat_m: float = 0.02
     retreat_cycles: int = 12
     max_cycles: int = 150
+    execute_steps: int = 0
     handover: str = "above"
     handover_min_m: float = 0.03
     num_threads: int = 1
@@ -150,7 +161,10 @@ class LearnedPolicy:
             raise ValueError(f"learned policy: overlay must be 'dim' or 'bbox', got {self.cfg.overlay!r}")
         pc = policy.config
         self.variant: str = pc.variant
-        self.action_horizon: int = int(pc.action_horizon)
+        if not 0 <= int(self.cfg.execute_steps) <= int(pc.action_horizon):
+            raise ValueError(f"learned policy: execute_steps={self.cfg.execute_steps} must be in "
+                             f"[0, {pc.action_horizon}] (the checkpoint's action_horizon; 0 = all of it)")
+        self.action_horizon: int = int(self.cfg.execute_steps or pc.action_horizon)
         self._segment = _make_segmenter(self.cfg) if self.variant == "brickcraft" else None
         from brickcraft.skills.diffusion import ObservationHistory
 
@@ -168,6 +182,11 @@ class LearnedPolicy:
         self._first_masks = None
         self._released_at: int | None = None
         self._release_z = 0.0
+        self._z_floor: float | None = None
+        self._last_cmd_z: float | None = None
+        self._floor_candidate: float | None = None
+        self._streak = 0
+        self.guarded_cycles = 0
         self._done = False
         self._carry: deque = deque()
         self._step = None
@@ -195,6 +214,9 @@ class LearnedPolicy:
             raise ValueError(f"learned policy: handover must be 'above' or 'none', got {self.cfg.handover!r}")
         self._queue.clear()
         self._released_at, self._done = None, False
+        self._z_floor = self._last_cmd_z = self._floor_candidate = None
+        self._streak = 0
+        self.guarded_cycles = 0
         self.cycles, self.chunks, self.handover_cycles, self.phase = 0, 0, 0, "approach"
         self._step, self._first_masks, self._tracker, self._grounded = step, None, None, False
         self.reference = self.grounding = None
@@ -274,6 +296,7 @@ class LearnedPolicy:
             self.chunks += 1
         a = self._queue.popleft()
         action = Action(np.asarray(a[:3], dtype=float), float(a[3]), float(np.clip(a[4], 0.0, 1.0)))
+        self._guard(action, proprio)
         self._update_phase(action, proprio)
         self.cycles += 1
         if self.cycles >= self.cfg.max_cycles:
@@ -297,6 +320,23 @@ class LearnedPolicy:
         if self.cfg.overlay == "dim":
             return overlay_dim(ws, masks, self.cfg.floor, self.cfg.ramp_px).rgb
         return overlay_bbox(ws, masks, self.cfg.thickness).rgb
+
+    def _guard(self, action: Action, proprio: np.ndarray) -> None:
+        """Force-guarded press (``LearnedConfig.force_guard``): clamp ``action.pos_m[2]`` in place."""
+        if not self.cfg.force_guard:
+            return
+        if self._z_floor is None:
+            pressing = action.gripper >= self.cfg.open_below and float(proprio[10]) >= self.cfg.press_force_n
+            if pressing and not self._streak:  # remember the command before the contact began
+                self._floor_candidate = self._last_cmd_z if self._last_cmd_z is not None else float(proprio[2])
+            self._streak = self._streak + 1 if pressing else 0
+            # a sustained force is contact; a single-cycle spike is the held brick's inertia on a fast move
+            if self._streak >= self.cfg.guard_cycles:
+                self._z_floor = self._floor_candidate
+        if self._z_floor is not None and action.pos_m[2] < self._z_floor:
+            action.pos_m[2] = self._z_floor
+            self.guarded_cycles += 1
+        self._last_cmd_z = float(action.pos_m[2])
 
     def _update_phase(self, action: Action, proprio: np.ndarray) -> None:
         z = float(proprio[2])

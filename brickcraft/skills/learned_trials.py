@@ -59,8 +59,17 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--limit", type=int, default=0, help="stop after this many trials (0 = all)")
     ap.add_argument("--seed", type=int, default=1000)
     ap.add_argument("--out", default="", help="write the rows and a summary as JSON here")
+    ap.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE",
+                    help="LearnedConfig overrides, e.g. execute_steps=4 force_guard=false")
     a = ap.parse_args(argv)
     cfg = LearnedConfig(checkpoint=a.checkpoint, preset=a.preset, overlay=a.overlay)
+    for item in a.set:
+        import yaml
+
+        key, sep, value = item.partition("=")
+        if not sep or not hasattr(cfg, key):
+            ap.error(f"--set {item!r}: expected KEY=VALUE with KEY a LearnedConfig field")
+        setattr(cfg, key, yaml.safe_load(value))
     load_learned_policy(cfg)  # fail fast on a bad checkpoint
     rows = run_learned_trials(lambda: load_learned_policy(LearnedConfig(**asdict(cfg))), split=a.split,
                               skills=a.skills, per_case=a.per_case, seed=a.seed, limit=a.limit)

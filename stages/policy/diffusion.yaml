@@ -13,10 +13,13 @@ segmenter_checkpoint: ""
 tracker: reseg        # reseg | flow
 min_align_score: 0.0  # ECC grounding below this counts as a perception failure
 open_below: 0.5       # gripper command below this = open (the release)
-press_force_n: 10.0   # wrist force z marking the press phase (bookkeeping)
+press_force_n: 10.0   # wrist force z marking the press phase; the force guard's threshold
+force_guard: true     # commanded height no lower than at first contact (the expert's force-guarded press)
+guard_cycles: 2       # consecutive cycles of press_force_n that count as contact (not an inertial spike)
 retreat_m: 0.02       # done: risen this much above the release height ...
 retreat_cycles: 12    # ... or this many cycles after the release
 max_cycles: 150       # done after this many cycles regardless
+execute_steps: 0      # actions run per predicted chunk (0 = the checkpoint's action_horizon)
 handover: above       # carry the picked brick above its target first (where demos start) | none
 handover_min_m: 0.03  # no carry when already this close
 num_threads: 1

@@ -31,7 +31,8 @@ def tiny_checkpoint(path: Path, variant: str = "brickcraft", seed: int = 0) -> P
     cfg = expected_policy_config("gi_dp" if variant == "gi_dp" else "small", {**TINY, "seed": seed})
     rng = np.random.default_rng(seed)
     pos = np.array([0.45, 0.0, 0.12]) + rng.uniform(-0.02, 0.02, (40, 3))
-    actions = np.c_[pos, rng.uniform(-0.1, 0.1, 40), np.ones(40)]  # gripper stays closed: never releases
+    # relative-frame actions (offsets from the current pose); the gripper stays closed: never releases
+    actions = np.c_[rng.uniform(-0.02, 0.02, (40, 3)), rng.uniform(-0.1, 0.1, 40), np.ones(40)]
     proprio = np.c_[pos, np.tile([1.0, 0, 0, 0], (40, 1)), np.ones(40), rng.normal(size=(40, 3))]
     policy = DiffusionPolicy(cfg)
     policy.fit_normalizers(actions, proprio)

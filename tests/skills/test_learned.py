@@ -112,8 +112,8 @@ def test_adapter_runs_closed_loop_until_the_cycle_limit(tmp_path):
     try:
         ee, _ = world.robot.ee_pose()
         rng = np.random.default_rng(0)
-        # normalizer ranges around the current pose; gripper always closed (a constant dim: never releases)
-        actions = np.c_[ee + rng.uniform(-0.005, 0.005, (40, 3)), rng.uniform(-0.1, 0.1, 40), np.ones(40)]
+        # relative-frame normalizer ranges of +-5 mm; gripper always closed (a constant dim: never releases)
+        actions = np.c_[rng.uniform(-0.005, 0.005, (40, 3)), rng.uniform(-0.1, 0.1, 40), np.ones(40)]
         pol = DiffusionPolicy(expected_policy_config("small", TINY))
         pol.fit_normalizers(actions, np.c_[actions[:, :3], np.tile([1, 0, 0, 0], (40, 1)), rng.normal(size=(40, 4))])
         path = pol.save_checkpoint(tmp_path / "untrained.pt", {"overlay": "dim"})
@@ -126,7 +126,8 @@ def test_adapter_runs_closed_loop_until_the_cycle_limit(tmp_path):
             a = learned.act(obs)
             assert isinstance(a, Action) and a.pos_m.shape == (3,) and np.all(np.isfinite(a.pos_m))
             assert isinstance(a.yaw_rad, float) and a.gripper == pytest.approx(1.0, abs=1e-5)
-            assert np.all(np.abs(a.pos_m - ee) < 0.006)  # inside the fitted range
+            # each chunk stays within 5 mm of the pose it was predicted from: 2 chunks in 10 cycles
+            assert np.all(np.abs(a.pos_m - ee) < 0.015)
             assert learned.manual.shape == (96, 96, 3) and learned.manual.dtype == np.uint8
             assert learned.phase in ("approach", "press")
             world.step(a)
@@ -200,8 +201,8 @@ def test_handover_carries_the_picked_brick_above_the_target_then_grounds(tmp_pat
         assert pick(world, step.tgt.id, PickConfig(), np.random.default_rng(0)).ok
         ee0, _ = world.robot.ee_pose()
         pol = DiffusionPolicy(expected_policy_config("small", TINY))
-        a = np.c_[np.tile(ee0, (30, 1)), np.zeros(30), np.ones(30)]
-        pol.fit_normalizers(a, np.c_[a[:, :3], np.tile([1, 0, 0, 0], (30, 1)), np.zeros((30, 4))])
+        a = np.c_[np.zeros((30, 3)), np.zeros(30), np.ones(30)]  # relative frame: stay where it is
+        pol.fit_normalizers(a, np.c_[np.tile(ee0, (30, 1)), np.tile([1, 0, 0, 0], (30, 1)), np.zeros((30, 4))])
         learned = LearnedPolicy(pol, LearnedConfig(max_cycles=2))
         learned.reset(step, world)
         assert learned.phase == "lift" and learned.grounding is None  # grounding waits for the carry
@@ -218,3 +219,25 @@ def test_handover_carries_the_picked_brick_above_the_target_then_grounds(tmp_pat
         assert learned.grounding is not None and learned.grounding.ok and learned.chunks == 1
     finally:
         world.close()
+
+
+def test_force_guard_holds_the_press_height_once_the_wrist_feels_the_studs():
+    pol = DiffusionPolicy(expected_policy_config("small", TINY))
+    learned = LearnedPolicy(pol, LearnedConfig(press_force_n=10.0))
+
+    def step(z_cmd, force_z, grip=1.0):
+        a = Action(np.array([0.4, 0.0, z_cmd]), 0.0, grip)
+        learned._guard(a, np.r_[0.4, 0.0, 0.1, 0, 0, 0, 1, 1.0, 0, 0, force_z])
+        return a.pos_m[2]
+
+    assert step(0.100, 2.0) == pytest.approx(0.100)   # free motion: untouched
+    assert step(0.097, 14.0) == pytest.approx(0.097)  # a one-cycle spike (inertia of a fast move): not contact
+    assert step(0.095, 6.0) == pytest.approx(0.095)   # below the threshold
+    assert step(0.092, 12.0) == pytest.approx(0.092)  # contact begins ...
+    assert step(0.090, 12.5) == pytest.approx(0.095)  # ... sustained: no lower than the command before it
+    assert step(0.080, 13.0) == pytest.approx(0.095) and learned.guarded_cycles == 2
+    assert step(0.120, 0.0, grip=0.0) == pytest.approx(0.120)  # rising after the release is free
+    off = LearnedPolicy(pol, LearnedConfig(force_guard=False))
+    a = Action(np.array([0.4, 0.0, 0.05]), 0.0, 1.0)
+    off._guard(a, np.r_[0.4, 0.0, 0.1, 0, 0, 0, 1, 1.0, 0, 0, 50.0])
+    assert a.pos_m[2] == pytest.approx(0.05)

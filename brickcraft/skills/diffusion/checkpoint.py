@@ -83,8 +83,90 @@ def load_checkpoint(path: str | Path, expect_config: DiffusionPolicyConfig | dic
     if signature(stored) != payload.get("config_signature"):
         raise ValueError(f"checkpoint {path}: config signature does not match its config (corrupted file?)")
     policy = DiffusionPolicy(config_from_dict(DiffusionPolicyConfig, stored))
-    policy.load_state_dict(payload["state_dict"])
+    state = payload["state_dict"]
+    if payload.get("inference_only"):
+        state = _expand_inference_state(state, policy)
+    policy.load_state_dict(state)
     policy.data_signature = payload.get("data_signature", "")
     policy.checkpoint_extra = payload.get("extra", {})
     policy.eval()
     return policy
+
+
+_EMA_PREFIX = "ema.averaged."
+
+
+def _expand_inference_state(state: dict[str, torch.Tensor], policy: DiffusionPolicy) -> dict[str, torch.Tensor]:
+    """An inference-only state (EMA weights, maybe float16) -> a full state_dict (``nets`` := the EMA weights)."""
+    full = policy.state_dict()
+    out: dict[str, torch.Tensor] = {}
+    for key, ref in full.items():
+        src = key
+        if key.startswith("nets."):
+            src = _EMA_PREFIX + key[len("nets."):] if policy.ema is not None else "nets." + key[len("nets."):]
+        if src not in state:
+            raise ValueError(f"inference-only checkpoint lacks {src!r} (needed for {key!r})")
+        out[key] = state[src].to(ref.dtype)
+    return out
+
+
+def export_inference_checkpoint(src: str | Path, dst: str | Path, half: bool = True) -> Path:
+    """Write a small inference-only copy of the checkpoint ``src`` to ``dst``, atomically.
+
+    Keeps the config, signatures, normalizers, the weights inference uses (the EMA average when enabled, else
+    ``nets``; floating tensors as float16 when ``half``) and ``extra`` without optimiser / LR-schedule state.
+    :func:`load_checkpoint` reads it like any other checkpoint (the training weights become the EMA ones), so
+    it serves inference and evaluation, not resuming.
+    """
+    payload = read_checkpoint(src)
+    if payload.get("inference_only"):
+        raise ValueError(f"{src} is already an inference-only checkpoint")
+    state = payload["state_dict"]
+    has_ema = any(k.startswith(_EMA_PREFIX) for k in state)
+    keep: dict[str, torch.Tensor] = {}
+    for key, value in state.items():
+        if key.startswith("nets.") and has_ema:
+            continue  # the EMA copy is what inference uses
+        if half and value.is_floating_point() and "normalizer" not in key:
+            value = value.to(torch.float16)
+        keep[key] = value
+    extra = {k: v for k, v in payload.get("extra", {}).items() if k not in ("optimizer", "lr_schedule")}
+    slim = {**payload, "state_dict": keep, "extra": extra, "inference_only": True,
+            "weights_dtype": "float16" if half else "float32", "exported_from": Path(src).name}
+    dst = Path(dst)
+    dst.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{dst.name}.", suffix=".tmp", dir=dst.parent)
+    os.close(fd)
+    try:
+        torch.save(slim, tmp)
+        os.replace(tmp, dst)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return dst
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m brickcraft.skills.diffusion.checkpoint export SRC DST [--float32]``."""
+    import argparse
+
+    ap = argparse.ArgumentParser(prog="python -m brickcraft.skills.diffusion.checkpoint",
+                                 description="export a small inference-only policy checkpoint")
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    ex = sub.add_parser("export", help="EMA weights (float16 unless --float32), no optimiser state")
+    ex.add_argument("src")
+    ex.add_argument("dst")
+    ex.add_argument("--float32", action="store_true")
+    a = ap.parse_args(argv)
+    try:
+        out = export_inference_checkpoint(a.src, a.dst, half=not a.float32)
+    except (FileNotFoundError, ValueError) as exc:
+        print(f"error: {exc}")
+        return 2
+    print(f"{out}: {out.stat().st_size / 1e6:.2f} MB")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -16,6 +16,7 @@ from typing import Any
 VARIANTS = ("brickcraft", "gi_dp")
 ENCODERS = ("small", "resnet18")
 PROPRIO_ROTATIONS = ("yaw", "quat")
+ACTION_FRAMES = ("relative", "absolute")
 RAW_PROPRIO_DIM = 11
 """Raw proprio layout: ee_pos_m(3), ee_quat_xyzw(4), gripper(1), wrist_force_N(3)."""
 
@@ -126,6 +127,10 @@ class DiffusionPolicyConfig:
         action_horizon: executed action steps (``predict_action`` returns this many).
         action_dim: action = ee_pos_m(3), yaw_rad(1), gripper(1) by default.
         proprio_rotation: ``yaw`` (sin, cos of the EE yaw: 9 features) or ``quat`` (4 numbers: 11 features).
+        action_frame: ``relative``: the network predicts positions and yaw relative to the end-effector pose of
+            the current (latest) observation step, the gripper command as is; ``predict_action`` adds the pose
+            back. ``absolute``: world-frame actions as recorded. Relative chunks span a few centimetres instead
+            of the whole workspace, so the min-max normalized targets resolve millimetres.
         seed: seeds weight init and the default inference noise stream.
     """
 
@@ -136,6 +141,7 @@ class DiffusionPolicyConfig:
     action_horizon: int = 8
     action_dim: int = 5
     proprio_rotation: str = "yaw"
+    action_frame: str = "relative"
     seed: int = 0
     encoder: EncoderConfig = field(default_factory=EncoderConfig)
     tau: TauConfig = field(default_factory=TauConfig)
@@ -166,6 +172,10 @@ class DiffusionPolicyConfig:
             raise ValueError(f"encoder.name must be one of {ENCODERS}, got {self.encoder.name!r}")
         if self.proprio_rotation not in PROPRIO_ROTATIONS:
             raise ValueError(f"proprio_rotation must be one of {PROPRIO_ROTATIONS}, got {self.proprio_rotation!r}")
+        if self.action_frame not in ACTION_FRAMES:
+            raise ValueError(f"action_frame must be one of {ACTION_FRAMES}, got {self.action_frame!r}")
+        if self.action_frame == "relative" and self.action_dim < 4:
+            raise ValueError(f"action_frame 'relative' needs action_dim >= 4 (xyz, yaw, ...), got {self.action_dim}")
         if len(self.encoder.strides) != len(self.encoder.channels):
             raise ValueError(f"encoder.strides {self.encoder.strides} and encoder.channels {self.encoder.channels} "
                              "must have the same length")

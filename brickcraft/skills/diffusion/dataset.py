@@ -154,6 +154,20 @@ class SequenceSampler:
             out["goal_rgb"] = ep["goal_rgb"]
         return out
 
+    def all_action_chunks(self) -> tuple[np.ndarray, np.ndarray]:
+        """Every sample's action chunk ``float32[N, Tp, A]`` and its current-step raw proprio ``float32[N, D]``
+        (what a relative-frame normalizer is fitted on), without loading any image."""
+        chunks, now = [], []
+        for ep in self.dataset.episodes:
+            act = np.asarray(ep["action"], dtype=np.float32)
+            pro = np.asarray(ep["proprio"], dtype=np.float32)
+            t = len(act)
+            cur = np.arange(t)
+            steps = np.clip(cur[:, None] - self.obs_horizon + 1 + np.arange(self.pred_horizon)[None], 0, t - 1)
+            chunks.append(act[steps])
+            now.append(pro[cur])
+        return np.concatenate(chunks), np.concatenate(now)
+
     def batch(self, indices: Iterable[int]) -> dict[str, np.ndarray]:
         """Stack samples into a batch (a leading B axis on every key)."""
         samples = [self.sample(int(i)) for i in indices]

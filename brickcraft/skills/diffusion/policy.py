@@ -10,7 +10,7 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from .conditioning import ObservationConditioner, proprio_features
+from .conditioning import ObservationConditioner, proprio_features, quat_xyzw_to_yaw
 from .config import DiffusionPolicyConfig
 from .ema import EMA
 from .model import ConditionalUnet1D
@@ -23,7 +23,9 @@ IMAGE_KEYS = ("ws_rgb", "wrist_rgb", "goal_rgb")
 class DiffusionPolicy(nn.Module):
     """Observation (2 steps) -> chunk of future actions, by DDIM denoising with a FiLM-conditioned 1D U-Net.
 
-    Actions are ``float[A]`` = ee_pos_m(3), yaw_rad(1), gripper(1) by default, absolute. The predicted sequence
+    Actions are ``float[A]`` = ee_pos_m(3), yaw_rad(1), gripper(1) by default. With ``action_frame: relative``
+    (default) the network's targets are position and yaw relative to the end-effector pose of the current
+    observation step (:meth:`to_policy_frame`); every public method takes and returns world-frame actions. The predicted sequence
     covers steps ``t - obs_horizon + 1 ... t - obs_horizon + pred_horizon``; ``predict_action`` returns the
     ``action_horizon`` steps starting at the current step ``t``.
 
@@ -56,9 +58,41 @@ class DiffusionPolicy(nn.Module):
         self.checkpoint_extra: dict[str, Any] = {}
         self._noise = torch.Generator().manual_seed(cfg.seed)
 
+    # ----------------------------------------------------------------------------------------------- frames
+    @staticmethod
+    def _base_pose(proprio_raw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """EE position ``float[..., 3]`` and yaw ``float[...]`` (rad) of raw proprio ``float[..., 11]``."""
+        p = np.asarray(proprio_raw, dtype=np.float64)
+        return p[..., :3], quat_xyzw_to_yaw(p[..., 3:7])
+
+    def to_policy_frame(self, action: np.ndarray, proprio_now: np.ndarray) -> np.ndarray:
+        """World-frame ``action: float[B, T, A]`` -> the network's frame, given the current raw proprio ``[B, 11]``.
+
+        ``relative``: xyz minus the current EE position, yaw minus the current EE yaw (wrapped to [-pi, pi));
+        other dimensions unchanged. ``absolute``: unchanged.
+        """
+        a = np.array(action, dtype=np.float64, copy=True)
+        if self.config.action_frame == "absolute":
+            return a.astype(np.float32)
+        pos, yaw = self._base_pose(proprio_now)
+        a[..., :3] -= pos[..., None, :]
+        a[..., 3] = (a[..., 3] - yaw[..., None] + np.pi) % (2 * np.pi) - np.pi
+        return a.astype(np.float32)
+
+    def from_policy_frame(self, action: np.ndarray, proprio_now: np.ndarray) -> np.ndarray:
+        """Inverse of :meth:`to_policy_frame`: the network's ``float[B, T, A]`` -> world-frame actions."""
+        a = np.array(action, dtype=np.float64, copy=True)
+        if self.config.action_frame == "absolute":
+            return a.astype(np.float32)
+        pos, yaw = self._base_pose(proprio_now)
+        a[..., :3] += pos[..., None, :]
+        a[..., 3] = (a[..., 3] + yaw[..., None] + np.pi) % (2 * np.pi) - np.pi
+        return a.astype(np.float32)
+
     # ----------------------------------------------------------------------------------------------- data
     def fit_normalizers(self, actions: np.ndarray, proprio_raw: np.ndarray, data_signature: str = "") -> None:
-        """Fit min-max ranges on all training ``actions: float[N, A]`` and raw ``proprio: float[N, 11]``."""
+        """Fit min-max ranges on training actions ``float[N, A]`` *in the policy frame* (for ``relative``:
+        :meth:`to_policy_frame` of the training chunks) and raw ``proprio: float[N, 11]``."""
         actions = np.asarray(actions, dtype=np.float32).reshape(-1, self.config.action_dim)
         self.action_normalizer.fit(actions)
         self.proprio_normalizer.fit(proprio_features(proprio_raw, self.config.proprio_rotation))
@@ -87,10 +121,11 @@ class DiffusionPolicy(nn.Module):
         ``action: float[B, Tp, A]`` (raw), ``tau: int[B, 6]`` (brickcraft), ``goal_rgb: uint8[B, H, W, 3]`` (gi_dp).
         """
         cfg = self.config
-        action = torch.as_tensor(np.asarray(batch["action"]), dtype=torch.float32)
-        if action.shape[1:] != (cfg.pred_horizon, cfg.action_dim):
+        raw = np.asarray(batch["action"])
+        if raw.shape[1:] != (cfg.pred_horizon, cfg.action_dim):
             raise ValueError(f"batch['action'] must be [B, {cfg.pred_horizon}, {cfg.action_dim}], "
-                             f"got {tuple(action.shape)}")
+                             f"got {tuple(raw.shape)}")
+        action = torch.from_numpy(self.to_policy_frame(raw, np.asarray(batch["proprio"])[:, -1]))
         x0 = self.action_normalizer.normalize(action)
         cond = self.nets["obs"](self._obs_tensors(batch), generator=generator)
         b = x0.shape[0]
@@ -111,7 +146,7 @@ class DiffusionPolicy(nn.Module):
 
     @torch.inference_mode()
     def predict_action_sequence(self, obs: Mapping[str, Any], seed: int | None = None) -> np.ndarray:
-        """Full denoised sequence ``float32[B, pred_horizon, A]`` (raw units) for a batched observation."""
+        """Full denoised sequence ``float32[B, pred_horizon, A]`` (world frame, raw units) for a batched observation."""
         cfg = self.config
         nets = self.inference_nets()
         was_training = nets.training
@@ -123,7 +158,8 @@ class DiffusionPolicy(nn.Module):
             unet = nets["unet"]
             x = self.scheduler.sample(lambda x_t, t: unet(x_t, t, cond), (b, cfg.pred_horizon, cfg.action_dim),
                                       generator=gen)
-            return self.action_normalizer.unnormalize(x).numpy().astype(np.float32)
+            seq = self.action_normalizer.unnormalize(x).numpy()
+            return self.from_policy_frame(seq, np.asarray(obs["proprio"])[:, -1])
         finally:
             nets.train(was_training)
 

@@ -158,7 +158,9 @@ def train_policy(policy: DiffusionPolicy, dataset: EpisodeDataset, cfg: TrainCon
         start, losses = _resume(policy, optimizer, schedule, Path(resume_from), data_sig, cfg)
         log.info("resumed from %s at step %d", resume_from, start)
     else:
-        policy.fit_normalizers(dataset.all_actions(), dataset.all_proprio(), data_signature=data_sig)
+        chunks, now = sampler.all_action_chunks()
+        framed = policy.to_policy_frame(chunks, now).reshape(-1, pcfg.action_dim)
+        policy.fit_normalizers(framed, dataset.all_proprio(), data_signature=data_sig)
 
     def extra(step: int) -> dict:
         return {"step": step, "losses": list(losses), "optimizer": optimizer.state_dict(),

@@ -192,3 +192,43 @@ def test_eigencam_finds_the_principal_component_and_maps_it_back():
     # With a center crop (resize 40, crop 32), the heat lies inside the crop window only.
     cropped = eigencam_map(_StubEncoder(resize=40, crop=32, peak=(4, 4)), np.zeros((40, 40, 3), np.uint8))
     assert cropped[:3].max() == 0 and cropped[:, :3].max() == 0 and cropped[4:36, 4:36].max() > 0.9
+
+
+def test_relative_action_frame_round_trip_and_yaw_wrap():
+    policy = DiffusionPolicy(tiny_config())
+    assert policy.config.action_frame == "relative"
+    now = np.c_[[[0.4, 0.1, 0.2], [0.5, -0.1, 0.1]], [yaw_quat(3.1), yaw_quat(-0.3)], np.ones((2, 1)),
+                np.zeros((2, 3))]
+    world = np.zeros((2, 16, 5), dtype=np.float32)
+    world[:, :, :3] = now[:, None, :3] + np.linspace(0, -0.05, 16)[None, :, None]
+    world[0, :, 3], world[1, :, 3] = -3.1, -0.3  # first: 3.1 -> -3.1 is a +0.083 rad turn through pi
+    world[:, :, 4] = 1.0
+    framed = policy.to_policy_frame(world, now)
+    assert np.allclose(framed[:, :, :3], np.linspace(0, -0.05, 16)[None, :, None], atol=1e-6)
+    assert np.allclose(framed[0, :, 3], 2 * np.pi - 6.2, atol=1e-5) and np.allclose(framed[1, :, 3], 0, atol=1e-5)
+    back = policy.from_policy_frame(framed, now)
+    assert np.allclose(back[:, :, :3], world[:, :, :3], atol=1e-6) and np.allclose(back[..., 4], 1.0)
+    assert np.allclose(np.angle(np.exp(1j * (back[..., 3] - world[..., 3]))), 0, atol=1e-5)
+
+
+def test_relative_policy_acts_around_the_current_pose():
+    """Fitted on chunks within 1 cm of the pose they start from, predictions stay near whatever pose it is at."""
+    ep = synthetic_episode(TAU_A)
+    policy = DiffusionPolicy(tiny_config())
+    offsets = np.random.default_rng(0).uniform(-0.01, 0.01, (64, 5))
+    offsets[:, 4] = 1.0
+    policy.fit_normalizers(offsets, ep["proprio"])
+    obs = obs_from_episode(ep, 5)
+    for shift in (0.0, 0.3):
+        moved = dict(obs, proprio=obs["proprio"] + np.r_[shift, 0, 0, np.zeros(8)])
+        a = policy.predict_action(moved, seed=1)
+        assert np.all(np.abs(a[:, :3] - moved["proprio"][-1, :3]) <= 0.0101)
+
+
+def test_absolute_action_frame_is_unchanged():
+    policy = DiffusionPolicy(tiny_config(action_frame="absolute"))
+    world = np.random.default_rng(0).normal(size=(2, 16, 5)).astype(np.float32)
+    now = np.c_[np.ones((2, 3)), [yaw_quat(1.0)] * 2, np.zeros((2, 4))]
+    assert np.array_equal(policy.to_policy_frame(world, now), world)
+    with pytest.raises(ValueError, match="action_frame"):
+        tiny_config(action_frame="delta")

@@ -74,6 +74,25 @@ def test_checkpoint_round_trip_gives_identical_actions(trained, tmp_path):
     assert "action_normalizer.lo" in payload["state_dict"]
 
 
+def test_inference_export_is_smaller_and_acts_the_same(trained, tmp_path):
+    from brickcraft.skills.diffusion.checkpoint import export_inference_checkpoint
+
+    policy, result, _, _ = trained
+    obs = obs_from_episode(synthetic_episode(TAU_B, seed=5), 7)
+    full = policy.save_checkpoint(tmp_path / "full.pt", extra={"note": "t", "optimizer": {"lr": 1.0}})
+    f32 = export_inference_checkpoint(full, tmp_path / "f32.pt", half=False)
+    f16 = export_inference_checkpoint(full, tmp_path / "f16.pt")
+    assert f16.stat().st_size < 0.35 * full.stat().st_size and f32.stat().st_size < 0.6 * full.stat().st_size
+    want = policy.predict_action(obs, seed=3)
+    assert np.array_equal(load_checkpoint(f32, expect_config=policy.config).predict_action(obs, seed=3), want)
+    half = load_checkpoint(f16, expect_config=policy.config)
+    assert half.checkpoint_extra == {"note": "t"} and half.data_signature == policy.data_signature
+    span = policy.action_normalizer.unnormalize(torch.ones(5)) - policy.action_normalizer.unnormalize(-torch.ones(5))
+    assert np.all(np.abs(half.predict_action(obs, seed=3) - want) <= 0.02 * span.numpy() + 1e-6)
+    with pytest.raises(ValueError, match="already"):
+        export_inference_checkpoint(f16, tmp_path / "again.pt")
+
+
 def test_mismatched_config_is_refused(trained):
     _, result, _, _ = trained
     other = tiny_config(seed=1)
