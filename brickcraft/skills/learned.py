@@ -60,8 +60,9 @@ class LearnedConfig:
             a checkpoint trained with another config is refused. ``""`` accepts whatever the file holds.
         overlay: situated-manual style ``dim`` | ``bbox`` (must match the layer the policy was trained on).
         floor, ramp_px: ``dim`` overlay parameters; thickness: ``bbox`` line width.
-        segmenter: ``color`` (default, as augmentation) or ``unet``.
-        segmenter_checkpoint: U-Net weights ("" = the committed ones).
+        segmenter: ``unet`` (default; the castle's grey bricks defeat ``color``) or ``color`` (what augmentation
+            used for the training manuals).
+        segmenter_checkpoint: U-Net weights (default the held-brick fine-tuned ones; "" = ``unet_seg.pt``).
         tracker: ``reseg`` or ``flow``.
         min_align_score: grounding with a lower ECC score counts as failed (0 = trust ``Grounding.ok``).
         open_below: a commanded gripper below this is "open".
@@ -77,6 +78,13 @@ class LearnedConfig:
         max_cycles: hard cycle limit of one skill execution (learned cycles; the handover carry is extra).
         execute_steps: actions executed per predicted chunk before predicting again (0 = the checkpoint's
             ``action_horizon``, 8); fewer means more frequent re-planning from fresh force and images.
+        max_step_m: velocity limit of the controller: a command farther than this from the current EE position
+            is moved onto that sphere (0.01 m per 10 Hz cycle = 0.1 m/s; the expert's descent peaks at 8.3 mm per
+            cycle). It bounds the impact when a new chunk starts with a jump. 0 = off.
+        samples: denoised chunks per prediction (one batched call); the executed chunk is their per-step median,
+            which drops the occasional sample from the wrong phase (e.g. "still descending" at the studs).
+        contact_press, contact_n, press_step_m, max_press_m: press compliance while the held brick is in contact
+            (see ``LearnedPolicy._contact``).
         handover: ``above``: when the held brick is farther than ``handover_min_m`` from the pose the
             demonstrations start at (above the target, e.g. right after the pick at the feeder), first carry it
             there with a scripted min-jerk move (the scripted expert's ``lift`` + ``above`` waypoints, from the
@@ -92,8 +100,8 @@ class LearnedConfig:
     floor: float = 0.25
     ramp_px: float = 10.0
     thickness: int = 1
-    segmenter: str = "color"
-    segmenter_checkpoint: str = ""
+    segmenter: str = "unet"
+    segmenter_checkpoint: str = "brickcraft/perception/weights/unet_seg_held.pt"
     tracker: str = "reseg"
     min_align_score: float = 0.0
     open_below: float = 0.5
@@ -104,6 +112,12 @@ class LearnedConfig:
     retreat_cycles: int = 12
     max_cycles: int = 150
     execute_steps: int = 0
+    max_step_m: float = 0.01
+    samples: int = 4
+    contact_press: bool = True
+    contact_n: float = 3.0
+    press_step_m: float = 0.001
+    max_press_m: float = 0.002
     handover: str = "above"
     handover_min_m: float = 0.03
     num_threads: int = 1
@@ -139,7 +153,8 @@ def _make_segmenter(cfg: LearnedConfig):
     if cfg.segmenter == "unet":
         from brickcraft.perception.unet import UNetSegmenter
 
-        return UNetSegmenter(cfg.segmenter_checkpoint or None, threads=1)
+        ckpt = str(resolve_repo_path(cfg.segmenter_checkpoint)) if cfg.segmenter_checkpoint else None
+        return UNetSegmenter(ckpt, threads=1)
     raise ValueError(f"learned policy: unknown segmenter {cfg.segmenter!r} (color, unet)")
 
 
@@ -186,7 +201,7 @@ class LearnedPolicy:
         self._last_cmd_z: float | None = None
         self._floor_candidate: float | None = None
         self._streak = 0
-        self.guarded_cycles = 0
+        self.guarded_cycles = self.limited_cycles = self.contact_cycles = self._contact_streak = 0
         self._done = False
         self._carry: deque = deque()
         self._step = None
@@ -216,7 +231,7 @@ class LearnedPolicy:
         self._released_at, self._done = None, False
         self._z_floor = self._last_cmd_z = self._floor_candidate = None
         self._streak = 0
-        self.guarded_cycles = 0
+        self.guarded_cycles = self.limited_cycles = self.contact_cycles = self._contact_streak = 0
         self.cycles, self.chunks, self.handover_cycles, self.phase = 0, 0, 0, "approach"
         self._step, self._first_masks, self._tracker, self._grounded = step, None, None, False
         self.reference = self.grounding = None
@@ -291,11 +306,13 @@ class LearnedPolicy:
         self.manual = self._workspace_input(ws)
         self.history.push(self.manual, wrist, proprio)
         if not self._queue:
-            chunk = self.policy.predict_action(self.history.observation(), seed=self._next_seed())
+            chunk = self._predict(self.history.observation())
             self._queue.extend(np.asarray(chunk, dtype=np.float64)[: self.action_horizon])
             self.chunks += 1
         a = self._queue.popleft()
         action = Action(np.asarray(a[:3], dtype=float), float(a[3]), float(np.clip(a[4], 0.0, 1.0)))
+        self._limit_step(action, proprio)
+        self._contact(action, proprio)
         self._guard(action, proprio)
         self._update_phase(action, proprio)
         self.cycles += 1
@@ -304,6 +321,14 @@ class LearnedPolicy:
         return action
 
     # -- internals ---------------------------------------------------------------------------------------------
+    def _predict(self, obs: dict) -> np.ndarray:
+        """One chunk; with ``samples > 1`` the per-step median of that many denoised chunks (one encoder pass)."""
+        k = int(self.cfg.samples)
+        if k <= 1:
+            return self.policy.predict_action(obs, seed=self._next_seed())
+        chunks = self.policy.predict_action_samples(obs, k, seed=self._next_seed())
+        return np.median(np.asarray(chunks), axis=0)
+
     def _next_seed(self) -> int:
         self._calls += 1
         return self._rng_seed * 1_000_003 + self._calls
@@ -320,6 +345,44 @@ class LearnedPolicy:
         if self.cfg.overlay == "dim":
             return overlay_dim(ws, masks, self.cfg.floor, self.cfg.ramp_px).rgb
         return overlay_bbox(ws, masks, self.cfg.thickness).rgb
+
+    def _limit_step(self, action: Action, proprio: np.ndarray) -> None:
+        """Velocity limit (``LearnedConfig.max_step_m``): the command stays within that distance of the EE."""
+        lim = float(self.cfg.max_step_m)
+        if lim <= 0:
+            return
+        ee = np.asarray(proprio[:3], dtype=float)
+        d = action.pos_m - ee
+        n = float(np.linalg.norm(d))
+        if n > lim:
+            action.pos_m[:] = ee + d * (lim / n)
+            self.limited_cycles += 1
+
+    def _contact(self, action: Action, proprio: np.ndarray) -> None:
+        """Press compliance in contact (``LearnedConfig.contact_press``): clamp ``action.pos_m[2]`` in place.
+
+        While the held brick rests on something (wrist force z >= ``contact_n`` for ``guard_cycles`` cycles, gripper
+        commanded closed, no release yet): a command more than ``max_press_m`` below the EE is raised to that depth
+        (bounded push, bounded force), and a command that holds the height (within ``press_step_m``) while the
+        force is still below ``press_force_n`` becomes a ``press_step_m`` push -- the policy decides where and
+        when; the controller supplies the engagement force a millimetre of position cannot express.
+        """
+        if not self.cfg.contact_press or self._released_at is not None:
+            return
+        f, z = float(proprio[10]), float(proprio[2])
+        touching = action.gripper >= self.cfg.open_below and f >= self.cfg.contact_n
+        self._contact_streak = self._contact_streak + 1 if touching else 0
+        if self._contact_streak < self.cfg.guard_cycles:
+            return
+        step, deepest = float(self.cfg.press_step_m), z - float(self.cfg.max_press_m)
+        zc = float(action.pos_m[2])
+        if zc < deepest:
+            action.pos_m[2] = deepest
+        elif abs(zc - z) <= step and f < self.cfg.press_force_n:
+            action.pos_m[2] = z - step
+        else:
+            return
+        self.contact_cycles += 1
 
     def _guard(self, action: Action, proprio: np.ndarray) -> None:
         """Force-guarded press (``LearnedConfig.force_guard``): clamp ``action.pos_m[2]`` in place."""

@@ -163,6 +163,40 @@ class DiffusionPolicy(nn.Module):
         finally:
             nets.train(was_training)
 
+    @torch.inference_mode()
+    def predict_action_samples(self, obs: Mapping[str, Any], num_samples: int, seed: int | None = None) -> np.ndarray:
+        """``num_samples`` chunks ``float32[K, action_horizon, A]`` for one (unbatched) observation.
+
+        The observation is encoded once and the K chains are denoised as one batch from independent noise, so K
+        samples cost one encoder pass plus a K-wide U-Net batch (``LearnedPolicy`` takes their per-step median).
+        """
+        cfg = self.config
+        k = int(num_samples)
+        if k < 1:
+            raise ValueError(f"num_samples must be >= 1, got {num_samples}")
+        batched = {key: (None if v is None else np.asarray(v)[None]) for key, v in obs.items()}
+        nets = self.inference_nets()
+        was_training = nets.training
+        nets.eval()
+        try:
+            gen = self._noise if seed is None else torch.Generator().manual_seed(int(seed))
+            cond = nets["obs"](self._obs_tensors(batched)).repeat(k, 1)
+            unet = nets["unet"]
+            # the 1D U-Net's convolutions are tiny: oneDNN's layout conversions cost more than they save here
+            mkldnn, torch.backends.mkldnn.enabled = torch.backends.mkldnn.enabled, False
+            try:
+                x = self.scheduler.sample(lambda x_t, t: unet(x_t, t, cond), (k, cfg.pred_horizon, cfg.action_dim),
+                                          generator=gen)
+            finally:
+                torch.backends.mkldnn.enabled = mkldnn
+            seq = self.action_normalizer.unnormalize(x).numpy()
+            now = np.repeat(np.asarray(batched["proprio"])[:, -1], k, axis=0)
+            seq = self.from_policy_frame(seq, now)
+        finally:
+            nets.train(was_training)
+        start = cfg.obs_horizon - 1
+        return seq[:, start:start + cfg.action_horizon]
+
     def predict_action(self, obs: Mapping[str, Any], seed: int | None = None) -> np.ndarray:
         """The action chunk to execute: ``float32[action_horizon, A]`` (or ``[B, action_horizon, A]`` if batched).
 

@@ -232,3 +232,15 @@ def test_absolute_action_frame_is_unchanged():
     assert np.array_equal(policy.to_policy_frame(world, now), world)
     with pytest.raises(ValueError, match="action_frame"):
         tiny_config(action_frame="delta")
+
+
+def test_predict_action_samples_shapes_seeds_and_spread():
+    ep = synthetic_episode(TAU_A)
+    policy = fitted_policy(tiny_config(), [ep])
+    obs = obs_from_episode(ep, 5)
+    s = policy.predict_action_samples(obs, 4, seed=3)
+    assert s.shape == (4, 8, 5) and s.dtype == np.float32 and np.isfinite(s).all()
+    assert np.array_equal(s, policy.predict_action_samples(obs, 4, seed=3))
+    assert not np.allclose(s[0], s[1])  # independent noise per chain
+    with pytest.raises(ValueError, match="num_samples"):
+        policy.predict_action_samples(obs, 0)
