@@ -24,6 +24,7 @@ bench: $(STAMP)
 	$(BIN)/brickcraft run recipes/bench_planner.yaml
 	$(BIN)/brickcraft run recipes/bench_sim.yaml
 	$(BIN)/brickcraft run recipes/bench_perception.yaml
+	$(BIN)/brickcraft run recipes/bench_policy.yaml
 
 clean:
 	rm -rf $(VENV) outputs .pytest_cache

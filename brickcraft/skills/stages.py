@@ -126,3 +126,42 @@ class TrainDiffusionStage(Stage):
         if log is not None:
             log.info("trained %s: %s (loss curve %s)", settings.preset, r.checkpoint, r.loss_curve_png)
         return {"checkpoint": str(Path(r.checkpoint).resolve()), "metrics": m}
+
+
+@register("bench.policy")
+class BenchPolicyStage(Stage):
+    """Inference latency of a policy checkpoint per action chunk, one thread, for each ``samples`` count."""
+
+    version = "1"
+    inputs = {}
+    outputs = {"results": list}
+    cacheable = False
+
+    @_dc.dataclass
+    class Config:
+        checkpoint: str = "brickcraft/skills/weights/policy_small_dim.pt"
+        samples: list = _dc.field(default_factory=lambda: [1, 4])
+        iters: int = 30
+        threads: int = 1
+
+    def run(self, ctx):
+        from brickcraft.skills.diffusion.bench import bench_checkpoint_inference
+        from brickcraft.skills.learned import resolve_repo_path
+
+        c = self.config
+        path = resolve_repo_path(c.checkpoint)
+        if not path.is_file():
+            raise FileNotFoundError(f"bench.policy: no checkpoint at {c.checkpoint!r} (looked at {path})")
+        rows = bench_checkpoint_inference(str(path), list(c.samples), c.iters, c.threads, int(getattr(ctx, "seed", 0)))
+        m = {}
+        for r in rows:
+            m[f"policy/infer_ms_median/samples_{r['samples']}"] = round(r["infer_ms_median"], 2)
+            m[f"policy/infer_cpu_ms_median/samples_{r['samples']}"] = round(r["infer_cpu_ms_median"], 2)
+        if hasattr(ctx, "add_metrics"):
+            ctx.add_metrics(m)
+        log = getattr(ctx, "log", None)
+        for r in rows:
+            if log is not None:
+                log.info("%s samples=%d: %.1f ms/chunk median (p90 %.1f, CPU %.1f), %d thread(s)", path.name,
+                         r["samples"], r["infer_ms_median"], r["infer_ms_p90"], r["infer_cpu_ms_median"], r["threads"])
+        return {"results": rows}

@@ -114,6 +114,43 @@ def bench_config(name: str, batch_size: int | None = None, train_iters: int = 5,
                        params_million=params, threads=torch.get_num_threads())
 
 
+def bench_checkpoint_inference(path: str, samples: list[int] | tuple[int, ...] = (1, 4), iters: int = 30,
+                               threads: int = 1, seed: int = 0) -> list[dict[str, Any]]:
+    """Inference ms per action chunk of a trained checkpoint, for each ``samples`` count, measured interleaved.
+
+    ``samples = k`` encodes the observation once and denoises ``k`` chunks as one batch, then takes their per-step
+    median (what ``LearnedPolicy`` does). Rounds alternate between the counts so that machine noise hits them alike; wall-clock and
+    process CPU medians are reported.
+    """
+    from .checkpoint import load_checkpoint
+
+    if threads > 0:
+        torch.set_num_threads(threads)
+    policy = load_checkpoint(path)
+    cfg = policy.config
+    rng = np.random.default_rng(seed)
+    one = {k: v[0] for k, v in _random_batch(cfg, 1, rng).items() if k != "action"}
+    one["proprio"][:, :3] = 0.0
+    if not cfg.use_tau:
+        one.pop("tau")
+    wall: dict[int, list[float]] = {k: [] for k in samples}
+    cpu: dict[int, list[float]] = {k: [] for k in samples}
+    for i in range(iters + 2):
+        for k in samples:
+            t0, c0 = time.perf_counter(), time.process_time()
+            if k == 1:
+                policy.predict_action(one)
+            else:
+                np.median(policy.predict_action_samples(one, k), axis=0)
+            if i >= 2:  # warm-up rounds
+                wall[k].append((time.perf_counter() - t0) * 1000)
+                cpu[k].append((time.process_time() - c0) * 1000)
+    return [{"samples": k, "infer_ms_median": statistics.median(wall[k]),
+             "infer_ms_p90": sorted(wall[k])[int(0.9 * (len(wall[k]) - 1))],
+             "infer_cpu_ms_median": statistics.median(cpu[k]), "iters": iters, "threads": torch.get_num_threads(),
+             "image_px": cfg.encoder.resize, "variant": cfg.variant} for k in samples]
+
+
 def _write_json(path: str, data: Any) -> None:
     directory = os.path.dirname(os.path.abspath(path))
     os.makedirs(directory, exist_ok=True)
