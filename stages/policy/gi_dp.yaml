@@ -8,8 +8,8 @@ overlay: dim          # situated manual: dim | bbox (must match the training lay
 floor: 0.25           # dim overlay: brightness outside the masks
 ramp_px: 10.0         # dim overlay: ramp from the mask boundary
 thickness: 1          # bbox overlay: line width
-segmenter: color      # first-frame segmentation: color | unet
-segmenter_checkpoint: ""
+segmenter: unet       # first-frame segmentation: unet | color (color misses grey bricks)
+segmenter_checkpoint: brickcraft/perception/weights/unet_seg_held.pt
 tracker: reseg        # reseg | flow
 min_align_score: 0.0  # ECC grounding below this counts as a perception failure
 open_below: 0.5       # gripper command below this = open (the release)
@@ -20,6 +20,12 @@ retreat_m: 0.02       # done: risen this much above the release height ...
 retreat_cycles: 12    # ... or this many cycles after the release
 max_cycles: 150       # done after this many cycles regardless
 execute_steps: 0      # actions run per predicted chunk (0 = the checkpoint's action_horizon)
+max_step_m: 0.01      # velocity limit: a command stays within this of the EE (m per 10 Hz cycle; 0 = off)
+samples: 4            # chunks denoised per prediction (batched); their per-step median is executed
+contact_press: true   # in contact: pushes bounded to max_press_m, a held height below press_force_n pushes press_step_m
+contact_n: 3.0        # wrist force z that counts as contact
+press_step_m: 0.001
+max_press_m: 0.002
 handover: above       # carry the picked brick above its target first (where demos start) | none
 handover_min_m: 0.03  # no carry when already this close
 num_threads: 1

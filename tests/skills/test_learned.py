@@ -166,7 +166,8 @@ class _ScriptedNet:
 def test_done_after_release_and_retreat():
     closed = np.tile([0.3, 0.0, 0.1, 0.0, 1.0], (8, 1))
     opened = np.tile([0.3, 0.0, 0.1, 0.0, 0.0], (8, 1))
-    lp = LearnedPolicy(_ScriptedNet([closed, opened, opened]), LearnedConfig(retreat_m=0.02, retreat_cycles=50))
+    lp = LearnedPolicy(_ScriptedNet([closed, opened, opened]),  # termination only: no controller shaping
+                       LearnedConfig(retreat_m=0.02, retreat_cycles=50, samples=1, max_step_m=0, contact_press=False))
     lp.history.reset(goal_rgb=np.zeros((IMG, IMG, 3), np.uint8))
     lp._queue.clear()
     lp._grounded, lp.phase = True, "approach"
@@ -241,3 +242,45 @@ def test_force_guard_holds_the_press_height_once_the_wrist_feels_the_studs():
     a = Action(np.array([0.4, 0.0, 0.05]), 0.0, 1.0)
     off._guard(a, np.r_[0.4, 0.0, 0.1, 0, 0, 0, 1, 1.0, 0, 0, 50.0])
     assert a.pos_m[2] == pytest.approx(0.05)
+
+
+def test_committed_checkpoint_matches_the_default_stage_config():
+    """The shipped policy loads under stages/policy/diffusion.yaml's defaults (preset, overlay) and acts."""
+    import yaml
+
+    from brickcraft.skills.learned import _REPO_ROOT
+
+    stage = yaml.safe_load((_REPO_ROOT / "stages/policy/diffusion.yaml").read_text())
+    cfg = LearnedConfig(**{k: v for k, v in stage.items() if k not in ("_stage_", "policy")})
+    learned = load_learned_policy(cfg)
+    pc = learned.policy.config
+    assert pc.variant == "brickcraft" and pc.action_frame == "relative" and pc.encoder.name == "small"
+    extra = learned.policy.checkpoint_extra
+    assert "recipes/train.yaml" in extra["command"] and extra["overlay"] == "dim" and extra["step"] > 0
+
+
+def test_velocity_limit_and_contact_press():
+    pol = DiffusionPolicy(expected_policy_config("small", TINY))
+    learned = LearnedPolicy(pol, LearnedConfig(max_step_m=0.01, contact_n=3.0, press_force_n=10.0,
+                                               press_step_m=0.001, max_press_m=0.002, guard_cycles=2))
+    ee = np.array([0.4, 0.0, 0.1])
+
+    def proprio(force_z):
+        return np.r_[ee, 0, 0, 0, 1, 1.0, 0, 0, force_z]
+
+    a = Action(ee + np.array([0.0, 0.0, -0.025]), 0.0, 1.0)
+    learned._limit_step(a, proprio(0.0))
+    assert np.allclose(a.pos_m, ee + [0, 0, -0.01]) and learned.limited_cycles == 1  # a 25 mm jump becomes 10 mm
+    for force, want in ((5.0, 0.1), (5.0, 0.099)):  # the second cycle in contact: holding becomes a 1 mm push
+        a = Action(ee.copy(), 0.0, 1.0)
+        learned._contact(a, proprio(force))
+        assert a.pos_m[2] == pytest.approx(want)
+    a = Action(ee + np.array([0.0, 0.0, -0.01]), 0.0, 1.0)
+    learned._contact(a, proprio(5.0))
+    assert a.pos_m[2] == pytest.approx(0.098)  # a deep push is bounded to max_press_m
+    a = Action(ee.copy(), 0.0, 1.0)
+    learned._contact(a, proprio(12.0))
+    assert a.pos_m[2] == pytest.approx(0.1)  # enough force: holding stays holding
+    a = Action(ee + np.array([0.0, 0.0, 0.02]), 0.0, 1.0)
+    learned._contact(a, proprio(5.0))
+    assert a.pos_m[2] == pytest.approx(0.12)  # lifting is the policy's call

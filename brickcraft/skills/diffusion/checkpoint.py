@@ -146,27 +146,3 @@ def export_inference_checkpoint(src: str | Path, dst: str | Path, half: bool = T
         raise
     return dst
 
-
-def main(argv: list[str] | None = None) -> int:
-    """``python -m brickcraft.skills.diffusion.checkpoint export SRC DST [--float32]``."""
-    import argparse
-
-    ap = argparse.ArgumentParser(prog="python -m brickcraft.skills.diffusion.checkpoint",
-                                 description="export a small inference-only policy checkpoint")
-    sub = ap.add_subparsers(dest="cmd", required=True)
-    ex = sub.add_parser("export", help="EMA weights (float16 unless --float32), no optimiser state")
-    ex.add_argument("src")
-    ex.add_argument("dst")
-    ex.add_argument("--float32", action="store_true")
-    a = ap.parse_args(argv)
-    try:
-        out = export_inference_checkpoint(a.src, a.dst, half=not a.float32)
-    except (FileNotFoundError, ValueError) as exc:
-        print(f"error: {exc}")
-        return 2
-    print(f"{out}: {out.stat().st_size / 1e6:.2f} MB")
-    return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())
