@@ -5,7 +5,7 @@
 #   brickcraft run recipes/eval_skills.yaml policy=diffusion policy.checkpoint=PATH   # BrickCraft
 #   brickcraft run recipes/eval_skills.yaml policy=gi_dp policy.checkpoint=PATH       # GI-DP baseline
 #   brickcraft run recipes/eval_skills.yaml policy=diffusion overlay=bbox policy.checkpoint=BBOX_PATH  # ablation
-#   brickcraft run recipes/eval_skills.yaml "pipeline.cases.config.skills=[stack]" executor=serial
+#   brickcraft run recipes/eval_skills.yaml "+pipeline.cases.config.skills=[stack]" executor=serial
 # metrics.json: success_rate, success_rate/<skill>, success_rate/<skill>/<seen|unseen>, trials, failures/<class>;
 # metrics/skill_report.md and metrics/skill_success.png (seen vs unseen bars per skill), titled with the policy.
 defaults:

@@ -8,26 +8,27 @@
 # Every stage is resumable: re-running the script skips recorded/augmented episodes, reuses a trained checkpoint
 # from the engine cache (same store + config + seed) or resumes training from <folder>/checkpoints/latest.pt.
 # Environment knobs (defaults in brackets):
-#   OUT [outputs/full]   EPISODES [230 per skill]   STEPS [8000: ~55-70 min at the 1.9-2.5 steps/s measured in docs/learned.md]
-#   BATCH [64]   SEED [0]   EXECUTOR [serial: the pool was slower on the shared 2-core machine]   WORKERS [2]
-#   TRAIN_ARGS [""]   VARIANTS ["dim"]   TRIALS_PER_CASE [2]   TRIAL_LIMIT [0 = all]   LONG_SEEDS ["0 1 2 3 4 5"]   DESIGNS ["pyramid"]
+#   OUT [outputs/full]   EPISODES [230 per skill]   STEPS [7000: the committed checkpoint; ~36 min alone on a core]
+#   BATCH [64]   SEED [0]   EXECUTOR [process]   WORKERS [2]
+#   TRAIN_ARGS ["train.lr=0.0003 train.warmup_steps=200"]   VARIANTS ["dim"]
+#   TRIALS_PER_CASE [2]   TRIAL_LIMIT [0 = all]   LONG_SEEDS ["0 1 2 3 4 5"]   DESIGNS ["pyramid"]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BC="${BC:-.venv/bin/brickcraft}"
 PY="${PY:-.venv/bin/python}"
 OUT="${OUT:-outputs/full}"
 EPISODES="${EPISODES:-230}"
-STEPS="${STEPS:-8000}"
+STEPS="${STEPS:-7000}"
 BATCH="${BATCH:-64}"
 SEED="${SEED:-0}"
-EXECUTOR="${EXECUTOR:-serial}"
+EXECUTOR="${EXECUTOR:-process}"
 WORKERS="${WORKERS:-2}"
 VARIANTS="${VARIANTS:-dim}"
 TRIALS_PER_CASE="${TRIALS_PER_CASE:-2}"
 TRIAL_LIMIT="${TRIAL_LIMIT:-0}"
 LONG_SEEDS="${LONG_SEEDS:-0 1 2 3 4 5}"
 DESIGNS="${DESIGNS:-pyramid}"
-TRAIN_ARGS="${TRAIN_ARGS:-}"   # extra recipe overrides, e.g. "train.lr=0.0003 train.warmup_steps=100"
+TRAIN_ARGS="${TRAIN_ARGS-train.lr=0.0003 train.warmup_steps=200}"   # extra train.yaml overrides
 STORE="$OUT/demos"
 mkdir -p "$OUT"
 log() { echo "[train_all $(date -u +%H:%M:%S)] $*" | tee -a "$OUT/train_all.log"; }
