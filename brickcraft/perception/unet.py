@@ -219,11 +219,23 @@ def train_unet(cfg: TrainConfig, progress: Callable | None = None, log: Callable
 
     metrics = evaluate_iou(predict, xva, yva)
     metrics.update(train_s=round(time.time() - t0, 1), n_train=cfg.n_train, n_val=cfg.n_val)
-    save_checkpoint(model, cfg.out, meta={"train": {k: (list(v) if isinstance(v, tuple) else v)
-                                                   for k, v in asdict(cfg).items() if k != "out"},
+    train_meta = {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(cfg).items() if k != "out"}
+    if train_meta.get("init"):
+        train_meta["init"] = _portable_path(train_meta["init"])
+    save_checkpoint(model, cfg.out, meta={"train": train_meta,
                                           "val": metrics})
     log(json.dumps(metrics))
     return metrics
+
+
+def _portable_path(path: str) -> str:
+    """``path`` relative to the repository root when it lies inside it (checkpoints must not record a machine's
+    folders), else as given."""
+    root = Path(__file__).resolve().parents[2]
+    try:
+        return Path(path).resolve().relative_to(root).as_posix()
+    except ValueError:
+        return str(path)
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -60,8 +60,9 @@ class LearnedConfig:
             a checkpoint trained with another config is refused. ``""`` accepts whatever the file holds.
         overlay: situated-manual style ``dim`` | ``bbox`` (must match the layer the policy was trained on).
         floor, ramp_px: ``dim`` overlay parameters; thickness: ``bbox`` line width.
-        segmenter: ``unet`` (default; the castle's grey bricks defeat ``color``) or ``color`` (what augmentation
-            used for the training manuals).
+        segmenter: ``color`` (default: what augmentation used for the training manuals) or ``unet``.
+        fallback_segmenter: tried when grounding with ``segmenter`` fails (``unet``: the castle's grey bricks
+            defeat the colour segmenter); the one that grounded also tracks. ``""``: none.
         segmenter_checkpoint: U-Net weights (default the held-brick fine-tuned ones; "" = ``unet_seg.pt``).
         tracker: ``reseg`` or ``flow``.
         min_align_score: grounding with a lower ECC score counts as failed (0 = trust ``Grounding.ok``).
@@ -100,7 +101,8 @@ class LearnedConfig:
     floor: float = 0.25
     ramp_px: float = 10.0
     thickness: int = 1
-    segmenter: str = "unet"
+    segmenter: str = "color"
+    fallback_segmenter: str = "unet"
     segmenter_checkpoint: str = "brickcraft/perception/weights/unet_seg_held.pt"
     tracker: str = "reseg"
     min_align_score: float = 0.0
@@ -145,17 +147,18 @@ def _deep_merge(base: dict, over: dict) -> dict:
     return out
 
 
-def _make_segmenter(cfg: LearnedConfig):
-    if cfg.segmenter == "color":
+def _make_segmenter(cfg: LearnedConfig, name: str | None = None):
+    name = cfg.segmenter if name is None else name
+    if name == "color":
         from brickcraft.perception.segmentation import segment_color
 
         return segment_color
-    if cfg.segmenter == "unet":
+    if name == "unet":
         from brickcraft.perception.unet import UNetSegmenter
 
         ckpt = str(resolve_repo_path(cfg.segmenter_checkpoint)) if cfg.segmenter_checkpoint else None
         return UNetSegmenter(ckpt, threads=1)
-    raise ValueError(f"learned policy: unknown segmenter {cfg.segmenter!r} (color, unet)")
+    raise ValueError(f"learned policy: unknown segmenter {name!r} (color, unet)")
 
 
 class LearnedPolicy:
@@ -181,6 +184,11 @@ class LearnedPolicy:
                              f"[0, {pc.action_horizon}] (the checkpoint's action_horizon; 0 = all of it)")
         self.action_horizon: int = int(self.cfg.execute_steps or pc.action_horizon)
         self._segment = _make_segmenter(self.cfg) if self.variant == "brickcraft" else None
+        fb = self.cfg.fallback_segmenter
+        if fb and fb == self.cfg.segmenter:
+            raise ValueError(f"learned policy: fallback_segmenter {fb!r} is the segmenter itself")
+        self._fallback = _make_segmenter(self.cfg, fb) if fb and self.variant == "brickcraft" else None
+        self.fallback_groundings = 0
         from brickcraft.skills.diffusion import ObservationHistory
 
         self.history = ObservationHistory(pc.obs_horizon)
@@ -272,14 +280,21 @@ class LearnedPolicy:
         from brickcraft.perception.alignment import align_reference
         from brickcraft.perception.tracking import make_tracker
 
-        m0 = self._segment(ws)
-        g = align_reference(self.reference.mask_str, self.reference.mask_ref, m0.structure,
-                            ignore=m0.gripper | m0.target)
+        segment = self._segment
+        for attempt in ((self._segment, self._fallback) if self._fallback is not None else (self._segment,)):
+            m0 = attempt(ws)
+            g = align_reference(self.reference.mask_str, self.reference.mask_ref, m0.structure,
+                                ignore=m0.gripper | m0.target)
+            segment = attempt
+            if g.ok and float(g.score) >= self.cfg.min_align_score:
+                break
         self.grounding = g
         if not g.ok or float(g.score) < self.cfg.min_align_score:
             raise PerceptionError(f"learned policy: grounding of step {getattr(step, 'step_id', '?')} failed: "
                                   f"{g.reason or 'no reason given'} (ECC score {float(g.score):.3f})")
-        self._tracker = make_tracker(self.cfg.tracker, self._segment)
+        if segment is not self._segment:
+            self.fallback_groundings += 1
+        self._tracker = make_tracker(self.cfg.tracker, segment)
         self._first_masks = self._tracker.reset(ws, g.mask_ref, m0)
         self.history.reset(tau=tau)
         self._grounded = True

@@ -8,7 +8,8 @@ overlay: dim          # situated manual: dim | bbox (must match the training lay
 floor: 0.25           # dim overlay: brightness outside the masks
 ramp_px: 10.0         # dim overlay: ramp from the mask boundary
 thickness: 1          # bbox overlay: line width
-segmenter: unet       # first-frame segmentation: unet | color (color misses grey bricks)
+segmenter: color      # first-frame segmentation: color (as augmentation) | unet
+fallback_segmenter: unet  # tried when grounding fails (grey bricks defeat color); "" = none
 segmenter_checkpoint: brickcraft/perception/weights/unet_seg_held.pt
 tracker: reseg        # reseg | flow
 min_align_score: 0.0  # ECC grounding below this counts as a perception failure

@@ -1,14 +1,15 @@
 # GI-DP baseline: the same diffusion policy without tau and situated manual, conditioned on the rendered goal
 # image of the step.  brickcraft run recipes/castle.yaml policy=gi_dp policy.checkpoint=.../policy.pt
 _stage_: policy.gi_dp
-checkpoint: ""        # policy .pt (relative to the working directory or the repository root)
+checkpoint: brickcraft/skills/weights/policy_small_gi_dp.pt  # committed (docs/learned.md); relative to cwd or repo root
 preset: gi_dp         # gi_dp | gi_dp_resnet18 (no tau, no manual; rendered goal image)
 policy: {}            # nested overrides of the preset (must match the checkpoint too)
 overlay: dim          # situated manual: dim | bbox (must match the training layer)
 floor: 0.25           # dim overlay: brightness outside the masks
 ramp_px: 10.0         # dim overlay: ramp from the mask boundary
 thickness: 1          # bbox overlay: line width
-segmenter: unet       # first-frame segmentation: unet | color (color misses grey bricks)
+segmenter: color      # first-frame segmentation: color (as augmentation) | unet
+fallback_segmenter: unet  # tried when grounding fails (grey bricks defeat color); "" = none
 segmenter_checkpoint: brickcraft/perception/weights/unet_seg_held.pt
 tracker: reseg        # reseg | flow
 min_align_score: 0.0  # ECC grounding below this counts as a perception failure

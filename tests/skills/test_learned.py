@@ -11,6 +11,7 @@ import torch
 
 from brickcraft.data.store import EpisodeStore
 from brickcraft.engine.context import make_context
+from brickcraft.sim.execute import PerceptionError
 from brickcraft.sim.world import Action
 from brickcraft.skills.diffusion import CheckpointConfigMismatch, DiffusionPolicy, read_checkpoint
 from brickcraft.skills.learned import LearnedConfig, LearnedPolicy, expected_policy_config, load_learned_policy
@@ -284,3 +285,28 @@ def test_velocity_limit_and_contact_press():
     a = Action(ee + np.array([0.0, 0.0, 0.02]), 0.0, 1.0)
     learned._contact(a, proprio(5.0))
     assert a.pos_m[2] == pytest.approx(0.12)  # lifting is the policy's call
+
+
+def test_grounding_falls_back_to_the_second_segmenter():
+    from brickcraft.perception.segmentation import segment_color
+    from brickcraft.perception.types import EntityMasks
+
+    pol = DiffusionPolicy(expected_policy_config("small", TINY))
+    with pytest.raises(ValueError, match="fallback_segmenter"):
+        LearnedPolicy(pol, LearnedConfig(segmenter="color", fallback_segmenter="color"))
+    world, step = _trial_world()
+    try:
+        learned = LearnedPolicy(pol, LearnedConfig(fallback_segmenter="color", segmenter="unet"))
+
+        def blind(rgb):  # a first segmenter that sees no structure: its grounding fails
+            m = segment_color(rgb)
+            return EntityMasks(np.zeros_like(m.structure), m.gripper, m.target)
+
+        learned._segment, learned._fallback = blind, segment_color
+        learned.reset(step, world)
+        assert learned.grounding.ok and learned.fallback_groundings == 1
+        learned._fallback = None
+        with pytest.raises(PerceptionError):
+            learned.reset(step, world)
+    finally:
+        world.close()
