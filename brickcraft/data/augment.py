@@ -107,7 +107,7 @@ def augment_episode(store: EpisodeStore, episode: int, settings: AugmentSettings
     h, w = ws.shape[1:3]
     step = _case_step(entry)
     with ReferenceRenderer(RenderConfig(width=w, height=h)) as r:
-        ref = r.render_plan_step(step)
+        ref = r.render_plan_step(step, alternatives=())  # misplacements serve only verification
     gt = all(k in a for k in ("mask_ref", "mask_str", "mask_grip", "mask_tgt"))
     if s.segmenter == "oracle":
         if not gt:

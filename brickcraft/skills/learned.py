@@ -187,7 +187,8 @@ class LearnedPolicy:
         fb = self.cfg.fallback_segmenter
         if fb and fb == self.cfg.segmenter:
             raise ValueError(f"learned policy: fallback_segmenter {fb!r} is the segmenter itself")
-        self._fallback = _make_segmenter(self.cfg, fb) if fb and self.variant == "brickcraft" else None
+        self._fallback = (lambda rgb: self._load_fallback()(rgb)) if fb and self.variant == "brickcraft" else None
+        self._fallback_impl = None
         self.fallback_groundings = 0
         from brickcraft.skills.diffusion import ObservationHistory
 
@@ -270,7 +271,7 @@ class LearnedPolicy:
         step = self._step
         h, w = ws.shape[:2]
         with ReferenceRenderer(RenderConfig(width=w, height=h)) as r:
-            self.reference = r.render_plan_step(step)
+            self.reference = r.render_plan_step(step, alternatives=())  # no ranking check here
         tau = np.asarray(step.tau.paper(), dtype=np.int64)
         if self.variant == "gi_dp":
             self.history.reset(goal_rgb=np.asarray(self.reference.rgb_after, dtype=np.uint8))
@@ -343,6 +344,12 @@ class LearnedPolicy:
             return self.policy.predict_action(obs, seed=self._next_seed())
         chunks = self.policy.predict_action_samples(obs, k, seed=self._next_seed())
         return np.median(np.asarray(chunks), axis=0)
+
+    def _load_fallback(self):
+        """The fallback segmenter, built on first use (most steps ground with the primary one)."""
+        if self._fallback_impl is None:
+            self._fallback_impl = _make_segmenter(self.cfg, self.cfg.fallback_segmenter)
+        return self._fallback_impl
 
     def _next_seed(self) -> int:
         self._calls += 1

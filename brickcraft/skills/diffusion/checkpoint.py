@@ -36,6 +36,12 @@ def save_checkpoint(policy: DiffusionPolicy, path: str | Path, extra: dict[str, 
     cfg = config_to_dict(policy.config)
     payload = {"format": FORMAT, "config": cfg, "config_signature": signature(cfg),
                "data_signature": policy.data_signature, "state_dict": policy.state_dict(), "extra": extra or {}}
+    return _atomic_save(payload, path)
+
+
+def _atomic_save(payload: dict[str, Any], path: Path) -> Path:
+    """``torch.save`` to a temp file beside ``path``, then ``os.replace``: a reader never sees half a file."""
+    path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     os.close(fd)
     try:
@@ -133,16 +139,5 @@ def export_inference_checkpoint(src: str | Path, dst: str | Path, half: bool = T
     extra = {k: v for k, v in payload.get("extra", {}).items() if k not in ("optimizer", "lr_schedule")}
     slim = {**payload, "state_dict": keep, "extra": extra, "inference_only": True,
             "weights_dtype": "float16" if half else "float32", "exported_from": Path(src).name}
-    dst = Path(dst)
-    dst.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{dst.name}.", suffix=".tmp", dir=dst.parent)
-    os.close(fd)
-    try:
-        torch.save(slim, tmp)
-        os.replace(tmp, dst)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    return dst
+    return _atomic_save(slim, Path(dst))
 
