@@ -46,11 +46,16 @@ class Action:
         pos_m: grasp-point target float[3] (world, metres).
         yaw_rad: tool yaw about world z (0: fingers close along world y).
         gripper: 0 = open .. 1 = closed.
+        max_push_n: guarded move (0 = off): while the held brick is pushed up by what it rests on with more than
+            this force (summed contact normal force, checked at every IK update of the cycle), the arm's
+            controller stops the descent at the current height for the rest of the cycle -- the force-limited
+            Cartesian move of a real arm, at physics rate instead of the 10 Hz of the policy.
     """
 
     pos_m: np.ndarray
     yaw_rad: float
     gripper: float
+    max_push_n: float = 0.0
 
     @staticmethod
     def from_delta(proprio: "Proprio", dpos_m, dyaw_rad: float, gripper: float, yaw_rad: float) -> "Action":
@@ -108,6 +113,9 @@ class WorldConfig:
     solver_iterations: int = 60
     grasp_force_n: float = 40.0
     hold_stiffness_n_per_m: float = 5000.0
+    #: guarded moves (``Action.max_push_n``): back-off per newton above the limit and at most per IK update
+    push_backoff_m_per_n: float = 2e-5
+    push_backoff_max_m: float = 2e-4
     slip_m: float = 0.006
     slip_deg: float = 8.0
     feeder_pos_m: tuple[float, float] = (0.42, 0.26)
@@ -155,6 +163,7 @@ class World:
         self.t = 0
         self._last_target = None
         self.max_contact_n: dict[int, float] = {}
+        self.push_stops = 0  # cycles in which a guarded move (Action.max_push_n) stopped the descent
         self._calibrate_wrist()
 
     # --- construction ---------------------------------------------------------------------------------------
@@ -424,10 +433,24 @@ class World:
         dyaw = (float(action.yaw_rad) - y0 + math.pi) % (2 * math.pi) - math.pi
         r.set_gripper(action.gripper)
         n = self.cfg.substeps
+        guard = float(action.max_push_n)
+        stop_z: float | None = None
         for k in range(1, n + 1):
             a = k / n
             if k % 2 == 0 or k == n:
-                q = r.solve_ik(p0 + a * (tgt - p0), tool_quat_xyzw(y0 + a * dyaw))
+                sub = p0 + a * (tgt - p0)
+                f_up = self.support_force_n() if guard > 0 and self.held is not None else 0.0
+                if f_up > guard > 0:
+                    # admittance: hold here, backing off in proportion to the excess (a stiff contact would
+                    # otherwise keep the position controller's full force on it)
+                    z_hold = float(r.ee_pose()[0][2]) + min(self.cfg.push_backoff_max_m,
+                                                            (f_up - guard) * self.cfg.push_backoff_m_per_n)
+                    if stop_z is None:
+                        self.push_stops += 1
+                    stop_z = z_hold if stop_z is None else max(stop_z, z_hold)
+                if stop_z is not None and sub[2] < stop_z:
+                    sub = np.array([sub[0], sub[1], stop_z])
+                q = r.solve_ik(sub, tool_quat_xyzw(y0 + a * dyaw))
                 r.set_arm_target(q)
             r.apply_targets()
             p.stepSimulation(physicsClientId=self.cid)
@@ -449,7 +472,29 @@ class World:
                 self._check_slip()
                 if self._finger_nocollide:
                     self._restore_finger_collisions()
+        if stop_z is not None and tgt[2] < stop_z:
+            tgt = np.array([tgt[0], tgt[1], stop_z])
         self._last_target = (tgt, y0 + dyaw)
+
+    def support_force_n(self) -> float:
+        """Upward contact force (N) that the things below push back with on the held brick and on the hand.
+
+        For a held brick that has clicked in, its share is the pads' downward push on it. 0 when nothing is held.
+        """
+        if self.held is None:
+            return 0.0
+        rb = self.robot.body
+        up = 0.0
+        if self._hold_anchor is not None:  # clicked in, still held: the pads push on the structure
+            up += max(0.0, -float(self.hold_force_n()[2]))
+        else:
+            for c in self.p.getContactPoints(bodyA=self.held, physicsClientId=self.cid):
+                if c[2] != rb:
+                    up += c[9] * c[7][2]  # normal on B points towards A: upward support has a positive z
+        for c in self.p.getContactPoints(bodyA=rb, physicsClientId=self.cid):
+            if c[2] != self.held:  # fingers or hand on the plate / the structure
+                up += c[9] * c[7][2]
+        return max(0.0, up)
 
     def _track_contacts(self) -> None:
         """Largest horizontal contact force between the held brick and each locked brick (collision evidence)."""
