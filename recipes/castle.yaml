@@ -1,7 +1,7 @@
 # Build the castle (11 bricks) with the robot: plan -> first brick by hand -> per step: pick -> assembly skill ->
 # post-condition -> next (retries on a failed post-condition).
 #   brickcraft run recipes/castle.yaml                       # one seeded trial (placement, camera, light)
-#   brickcraft run recipes/castle.yaml seed=3 policy=scripted
+#   brickcraft run recipes/castle.yaml seed=3 policy=scripted   # the scripted expert instead of the learned skill
 #   brickcraft run recipes/castle.yaml -m seed=0,1,2,3,4,5   # six trials, one run folder each
 # Execution by pixels (docs/pixels.md): each step is grounded in the workspace image (U-Net segmentation, ECC
 # alignment), tracked every control cycle (situated manual in run.rrd, sheets/step_XX.png per step) and checked
@@ -11,7 +11,7 @@
 # pyramid.yaml, stairs.yaml and house.yaml reuse this recipe with another design.
 defaults:
   - reasoning: paper
-  - policy: scripted
+  - policy: diffusion   # the committed learned skill (docs/learned.md); policy=scripted: the expert
   - pick: pose
   - sim: execute_plan
   - segmentation: unet

@@ -81,11 +81,17 @@ class LearnedConfig:
             ``action_horizon``, 8); fewer means more frequent re-planning from fresh force and images.
         max_step_m: velocity limit of the controller: a command farther than this from the current EE position
             is moved onto that sphere (0.01 m per 10 Hz cycle = 0.1 m/s; the expert's descent peaks at 8.3 mm per
-            cycle). It bounds the impact when a new chunk starts with a jump. 0 = off.
+            cycle). It bounds the impact when a new chunk starts with a jump, and the speed at which the held brick
+            meets the studs. 0 = off.
         samples: denoised chunks per prediction (one batched call); the executed chunk is their per-step median,
             which drops the occasional sample from the wrong phase (e.g. "still descending" at the studs).
         contact_press, contact_n, press_step_m, max_press_m: press compliance while the held brick is in contact
             (see ``LearnedPolicy._contact``).
+        contact_xy: in contact (as ``contact_press`` detects it): ``policy`` keeps the commanded x/y; ``follow``
+            commands the current EE x/y (laterally compliant press: a position error cannot shear the structure).
+        max_push_n: guarded move of the arm's controller (``Action.max_push_n``, checked at physics rate): the
+            descent stops for the rest of a cycle once what the held brick rests on pushes back harder than
+            this. 0 = off. Only while closed and before the release.
         handover: ``above``: when the held brick is farther than ``handover_min_m`` from the pose the
             demonstrations start at (above the target, e.g. right after the pick at the feeder), first carry it
             there with a scripted min-jerk move (the scripted expert's ``lift`` + ``above`` waypoints, from the
@@ -120,6 +126,8 @@ class LearnedConfig:
     contact_n: float = 3.0
     press_step_m: float = 0.001
     max_press_m: float = 0.002
+    max_push_n: float = 0.0
+    contact_xy: str = "policy"
     handover: str = "above"
     handover_min_m: float = 0.03
     num_threads: int = 1
@@ -183,6 +191,10 @@ class LearnedPolicy:
             raise ValueError(f"learned policy: execute_steps={self.cfg.execute_steps} must be in "
                              f"[0, {pc.action_horizon}] (the checkpoint's action_horizon; 0 = all of it)")
         self.action_horizon: int = int(self.cfg.execute_steps or pc.action_horizon)
+        if self.cfg.contact_xy not in ("policy", "follow"):
+            raise ValueError(f"learned policy: contact_xy must be 'policy' or 'follow', got {self.cfg.contact_xy!r}")
+        if self.cfg.max_push_n < 0:
+            raise ValueError(f"learned policy: max_push_n must be >= 0 (0 = off), got {self.cfg.max_push_n}")
         self._segment = _make_segmenter(self.cfg) if self.variant == "brickcraft" else None
         fb = self.cfg.fallback_segmenter
         if fb and fb == self.cfg.segmenter:
@@ -330,6 +342,7 @@ class LearnedPolicy:
         self._limit_step(action, proprio)
         self._contact(action, proprio)
         self._guard(action, proprio)
+        self._guarded_move(action)
         self._update_phase(action, proprio)
         self.cycles += 1
         if self.cycles >= self.cfg.max_cycles:
@@ -396,6 +409,8 @@ class LearnedPolicy:
         self._contact_streak = self._contact_streak + 1 if touching else 0
         if self._contact_streak < self.cfg.guard_cycles:
             return
+        if self.cfg.contact_xy == "follow":  # laterally compliant: no position error pushes the structure sideways
+            action.pos_m[:2] = np.asarray(proprio[:2], dtype=float)
         step, deepest = float(self.cfg.press_step_m), z - float(self.cfg.max_press_m)
         zc = float(action.pos_m[2])
         if zc < deepest:
@@ -405,6 +420,11 @@ class LearnedPolicy:
         else:
             return
         self.contact_cycles += 1
+
+    def _guarded_move(self, action: Action) -> None:
+        """Ask the arm for a guarded move (``LearnedConfig.max_push_n``) while holding, before the release."""
+        if self.cfg.max_push_n > 0 and self._released_at is None and action.gripper >= self.cfg.open_below:
+            action.max_push_n = float(self.cfg.max_push_n)
 
     def _guard(self, action: Action, proprio: np.ndarray) -> None:
         """Force-guarded press (``LearnedConfig.force_guard``): clamp ``action.pos_m[2]`` in place."""

@@ -27,6 +27,8 @@ contact_press: true   # in contact: pushes bounded to max_press_m, a held height
 contact_n: 3.0        # wrist force z that counts as contact
 press_step_m: 0.001
 max_press_m: 0.002
+contact_xy: policy    # in contact: the network's x/y | follow: the EE's own (laterally compliant press)
+max_push_n: 0.0       # guarded move: the arm stops descending once the support pushes back harder (N; 0 = off)
 handover: above       # carry the picked brick above its target first (where demos start) | none
 handover_min_m: 0.03  # no carry when already this close
 num_threads: 1

@@ -108,10 +108,10 @@ def test_recipe_validation_catches_unknown_perception_keys():
 
 
 def test_pixel_pyramid_run_writes_sheets_and_rrd(tmp_path):
-    """A whole pyramid with the recipe's default pixel pipeline (unet, ecc, reseg, dim, visual)."""
+    """A whole pyramid with the recipe's default pixel pipeline (unet, ecc, reseg, dim, visual), scripted skill."""
     from brickcraft.engine.recipe import load_recipe, run_loaded
 
-    recipe = load_recipe(ROOT / "recipes" / "pyramid.yaml", ["seed=1"])
+    recipe = load_recipe(ROOT / "recipes" / "pyramid.yaml", ["seed=1", "policy=scripted"])
     run_loaded(recipe, tmp_path)
     metrics = json.loads((tmp_path / "metrics.json").read_text())
     assert metrics["completion_rate"] == 1.0

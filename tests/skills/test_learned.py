@@ -287,6 +287,27 @@ def test_velocity_limit_and_contact_press():
     assert a.pos_m[2] == pytest.approx(0.12)  # lifting is the policy's call
 
 
+def test_lateral_compliance_and_guarded_move_in_contact():
+    pol = DiffusionPolicy(expected_policy_config("small", TINY))
+    with pytest.raises(ValueError, match="contact_xy"):
+        LearnedPolicy(pol, LearnedConfig(contact_xy="stiff"))
+    learned = LearnedPolicy(pol, LearnedConfig(contact_xy="follow", max_push_n=10.0, contact_n=3.0, guard_cycles=2))
+    ee = np.array([0.4, 0.0, 0.1])
+    proprio = np.r_[ee, 0, 0, 0, 1, 1.0, 0, 0, 5.0]
+    off = ee + np.array([0.002, -0.001, -0.001])
+    a = Action(off.copy(), 0.0, 1.0)
+    learned._contact(a, proprio)
+    assert np.allclose(a.pos_m[:2], off[:2])  # one cycle of force is not contact yet
+    a = Action(off.copy(), 0.0, 1.0)
+    learned._contact(a, proprio)
+    assert np.allclose(a.pos_m[:2], ee[:2])  # in contact: x/y follow the end-effector
+    learned._guarded_move(a)
+    assert a.max_push_n == 10.0
+    opened = Action(off.copy(), 0.0, 0.0)
+    learned._guarded_move(opened)
+    assert opened.max_push_n == 0.0  # releasing: no guarded move
+
+
 def test_grounding_falls_back_to_the_second_segmenter():
     from brickcraft.perception.segmentation import segment_color
     from brickcraft.perception.types import EntityMasks
@@ -310,3 +331,16 @@ def test_grounding_falls_back_to_the_second_segmenter():
             learned.reset(step, world)
     finally:
         world.close()
+
+
+def test_castle_recipe_defaults_to_the_committed_learned_policy():
+    from brickcraft.engine.recipe import load_recipe
+    from brickcraft.skills.learned import _REPO_ROOT, resolve_repo_path
+
+    for name in ("castle", "pyramid"):
+        r = load_recipe(_REPO_ROOT / "recipes" / f"{name}.yaml")
+        policy = r.cfg["policy"]
+        assert policy["_stage_"] == "policy.diffusion"
+        assert resolve_repo_path(policy["checkpoint"]).is_file()
+    scripted = load_recipe(_REPO_ROOT / "recipes" / "castle.yaml", ["policy=scripted"])
+    assert scripted.cfg["policy"]["_stage_"] == "policy.scripted"
