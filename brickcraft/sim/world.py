@@ -46,10 +46,10 @@ class Action:
         pos_m: grasp-point target float[3] (world, metres).
         yaw_rad: tool yaw about world z (0: fingers close along world y).
         gripper: 0 = open .. 1 = closed.
-        max_push_n: guarded move (0 = off): while the held brick is pushed up by what it rests on with more than
-            this force (summed contact normal force, checked at every IK update of the cycle), the arm's
-            controller stops the descent at the current height for the rest of the cycle -- the force-limited
-            Cartesian move of a real arm, at physics rate instead of the 10 Hz of the policy.
+        max_push_n: guarded move (0 = off): while something is held and ``World.support_force_n`` (what the held
+            brick and the hand rest on pushes back with) exceeds this, checked at every IK update of the cycle,
+            the descent holds at the current height (backing off a little) for the rest of the cycle -- the
+            force-limited Cartesian move of a real arm, at physics rate instead of the 10 Hz of the policy.
     """
 
     pos_m: np.ndarray
@@ -440,7 +440,7 @@ class World:
             if k % 2 == 0 or k == n:
                 sub = p0 + a * (tgt - p0)
                 f_up = self.support_force_n() if guard > 0 and self.held is not None else 0.0
-                if f_up > guard > 0:
+                if guard > 0 and f_up > guard:
                     # admittance: hold here, backing off in proportion to the excess (a stiff contact would
                     # otherwise keep the position controller's full force on it)
                     z_hold = float(r.ee_pose()[0][2]) + min(self.cfg.push_backoff_max_m,

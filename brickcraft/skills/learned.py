@@ -90,8 +90,8 @@ class LearnedConfig:
         contact_xy: in contact (as ``contact_press`` detects it): ``policy`` keeps the commanded x/y; ``follow``
             commands the current EE x/y (laterally compliant press: a position error cannot shear the structure).
         max_push_n: guarded move of the arm's controller (``Action.max_push_n``, checked at physics rate): the
-            descent stops for the rest of a cycle once what the held brick rests on pushes back harder than
-            this. 0 = off. Only while closed and before the release.
+            descent stops for the rest of a cycle once what the held brick or the hand rests on pushes back
+            harder than this. 0 = off. Only while closed and before the release.
         handover: ``above``: when the held brick is farther than ``handover_min_m`` from the pose the
             demonstrations start at (above the target, e.g. right after the pick at the feeder), first carry it
             there with a scripted min-jerk move (the scripted expert's ``lift`` + ``above`` waypoints, from the

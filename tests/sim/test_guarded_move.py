@@ -2,11 +2,10 @@
 
 import numpy as np
 
+from brickcraft.bricks.library import DUPLO_PITCH_M
 from brickcraft.bricks.model import Brick
 from brickcraft.sim.execute import hold_in_hand
 from brickcraft.sim.world import Action, World
-
-PITCH_M = 0.016
 
 
 def _press_on_studs(max_push_n: float) -> tuple[float, float]:
@@ -19,7 +18,7 @@ def _press_on_studs(max_push_n: float) -> tuple[float, float]:
         hold_in_hand(w, Brick.make("t", "duplo_2x2", (6, 6, 0)), height_m=0.006)
         w.settle(2)
         start, yaw = w._last_target
-        start = np.asarray(start) + np.array([PITCH_M / 2, 0.0, 0.0])
+        start = np.asarray(start) + np.array([DUPLO_PITCH_M / 2, 0.0, 0.0])
         peak = 0.0
         for i in range(1, 13):
             w.step(Action(start - np.array([0.0, 0.0, 0.002 * i]), yaw, 1.0, max_push_n=max_push_n))
