@@ -155,9 +155,14 @@ def run_step(world, step, policy, cfg: ExecConfig | None = None, rng: np.random.
             if not res.ok:
                 failures.append("grasp")
                 details.append(f"pick: {res.reason}")
+                if world.held == body:
+                    world.release_grasp("pick failed")  # a skewed grasp is put down, not assembled
                 pos, _ = world.brick_pose(tgt.id)
-                if np.hypot(pos[0], pos[1]) > cfg.pick.reach_max_m or pos[2] < -0.05 or "visible" in res.reason:
-                    world.remove_brick(tgt.id)  # out of the workspace: the feeder supplies a fresh one
+                if (np.hypot(pos[0], pos[1]) > cfg.pick.reach_max_m or pos[2] < -0.05 or "visible" in res.reason
+                        or "upright" in res.reason):
+                    # out of the workspace or lying where a top grasp cannot take it: discarded, and the
+                    # feeder supplies a fresh one
+                    world.remove_brick(tgt.id)
                 continue
         try:
             if perception is not None:

@@ -2,9 +2,10 @@
 
 The brick's pose comes from the simulator plus configurable Gaussian noise — the documented stand-in for a
 6D pose estimator. Motion: Cartesian min-jerk approach above the brick, descend, close, lift.
-Pre-condition: the brick is visible from the workspace camera (ray casts to its top) and reachable.
-Post-condition: a stable grasp — the brick is held, moved up with the gripper, and the finger opening
-matches its width.
+Pre-condition: the brick is visible from the workspace camera (ray casts to its top), reachable, and upright
+(tilt within ``upright_tol_deg``: a top grasp of a brick lying on an edge or its side holds it skewed).
+Post-condition: a stable grasp — the brick is held, moved up with the gripper, upright in the hand, and the
+finger opening matches its width.
 """
 
 from __future__ import annotations
@@ -34,6 +35,7 @@ class PickConfig:
     min_lift_m: float = 0.03
     reach_min_m: float = 0.25
     reach_max_m: float = 0.80
+    upright_tol_deg: float = 10.0
 
 
 @dataclass
@@ -95,6 +97,22 @@ def visible(world, brick_id: str) -> bool:
     return False
 
 
+def tilt_deg(world, brick_id: str) -> float:
+    """Angle (degrees) between the brick's up axis and the world's (the 6D pose estimate's tilt)."""
+    _, quat = world.brick_pose(brick_id)
+    up_z = float(np.asarray(world.p.getMatrixFromQuaternion(quat)).reshape(3, 3)[2, 2])
+    return math.degrees(math.acos(max(-1.0, min(1.0, up_z))))
+
+
+def upright_condition(world, brick_id: str, cfg: PickConfig, where: str = "lies") -> Condition:
+    """The brick stands (or hangs) within ``upright_tol_deg`` of upright."""
+    t = tilt_deg(world, brick_id)
+    if t > cfg.upright_tol_deg:
+        return Condition(False, f"brick {brick_id!r} is not upright: it {where} tilted {t:.0f} deg "
+                                f"(a top grasp needs <= {cfg.upright_tol_deg:.0f})")
+    return Condition(True)
+
+
 def pick_precondition(world, brick_id: str, cfg: PickConfig) -> Condition:
     """Brick visible from the workspace camera and within the arm's reach."""
     if brick_id not in world.bodies:
@@ -105,7 +123,7 @@ def pick_precondition(world, brick_id: str, cfg: PickConfig) -> Condition:
         return Condition(False, f"brick {brick_id!r} out of reach (radius {r:.3f} m)")
     if not visible(world, brick_id):
         return Condition(False, f"brick {brick_id!r} not visible from the workspace camera")
-    return Condition(True)
+    return upright_condition(world, brick_id, cfg)
 
 
 def grasp_postcondition(world, brick_id: str, cfg: PickConfig, rest_z_m: float | None = None) -> Condition:
@@ -124,7 +142,7 @@ def grasp_postcondition(world, brick_id: str, cfg: PickConfig, rest_z_m: float |
         return Condition(False, "brick is not between the fingers")
     if rest_z_m is not None and pos[2] - rest_z_m < cfg.min_lift_m:
         return Condition(False, f"brick did not lift with the gripper ({(pos[2] - rest_z_m) * 1000:.0f} mm)")
-    return Condition(True)
+    return upright_condition(world, brick_id, cfg, where="hangs in the hand")
 
 
 def pick(world, brick_id: str, cfg: PickConfig | None = None, rng: np.random.Generator | None = None,

@@ -45,3 +45,13 @@ def test_lifting_a_locked_brick_pulls_it_off_against_the_clutch(world):
     assert res.ok, res.reason
     assert "top" not in world.engaged() and world.engaged().get("base") == ((0, 0, 0), 0)
     assert any(e.kind == "break" for e in world.interlock.events)
+
+
+def test_pick_refuses_a_brick_that_is_not_upright(world):
+    # a brick that fell over (here: upside down): a top grasp would hold it skewed, so the pre-condition says no
+    side = world.p.getQuaternionFromEuler([np.pi, 0.0, 0.0])
+    world.add_brick(Brick.make("t", "duplo_2x2", (0, 0, 0)), locked=False, pos_m=[0.5, 0.2, 0.03], quat_xyzw=side)
+    world.settle(5)
+    res = pick(world, "t", PickConfig(), np.random.default_rng(0))
+    assert not res.ok and "not upright" in res.reason and res.cycles == 0  # refused before any motion
+    assert world.held is None
