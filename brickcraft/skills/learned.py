@@ -92,6 +92,26 @@ class LearnedConfig:
         max_push_n: guarded move of the arm's controller (``Action.max_push_n``, checked at physics rate): the
             descent stops for the rest of a cycle once what the held brick or the hand rests on pushes back
             harder than this. 0 = off. Only while closed and before the release.
+        slow_zone_m: planned-contact slow zone: within this height above the EE height at which the held brick's
+            underside would meet the studs of the layer below the target (from the plan: the target's designed
+            layer, the baseplate height and the pick skill's nominal grasp offset -- no simulator state), a descent
+            command goes at most ``slow_step_m`` below the EE per cycle (the expert touches at 1 mm per cycle; an
+            8 mm-per-cycle touch-down makes a physics-rate impact that tips cantilevered structures). 0 = off.
+        slow_step_m: the descent limit in the slow zone (m per 10 Hz cycle).
+        release_below: once the held brick has been in contact (``contact_n`` for ``guard_cycles`` cycles), a
+            commanded gripper below this counts as the release; from the release on the gripper is commanded open
+            (latched) until the skill ends. The demonstrations' gripper is binary, so a policy output near 0.5
+            is a release half the samples voted for: without the latch it can lift a brick that already engaged
+            still gripped (pulling the structure apart) or re-close on it. ``open_below`` still decides a
+            release before any contact.
+        hold_until_contact: no release before that contact: a gripper command below ``open_below`` while the held
+            brick has not yet touched anything is held closed (a release in free air drops the brick; the
+            demonstrations only ever open after the press). Needs ``release_below`` > 0.
+        abort_on_loss: the skill ends (``phase`` ``lost``, gripper opened, the arm holding its pose) once the finger
+            opening has fallen more than ``loss_opening_m`` below its value at the skill's first learned cycle
+            while nothing was released: the brick slipped out and the closing fingers felt nothing. Without it the
+            empty hand keeps descending into the structure (hundreds of newtons on the wrist); the runner's
+            post-condition then retries with a fresh pick.
         handover: ``above``: when the held brick is farther than ``handover_min_m`` from the pose the
             demonstrations start at (above the target, e.g. right after the pick at the feeder), first carry it
             there with a scripted min-jerk move (the scripted expert's ``lift`` + ``above`` waypoints, from the
@@ -126,8 +146,14 @@ class LearnedConfig:
     contact_n: float = 3.0
     press_step_m: float = 0.001
     max_press_m: float = 0.002
-    max_push_n: float = 0.0
+    max_push_n: float = 12.0
     contact_xy: str = "policy"
+    slow_zone_m: float = 0.008
+    slow_step_m: float = 0.0015
+    release_below: float = 0.9
+    hold_until_contact: bool = True
+    abort_on_loss: bool = True
+    loss_opening_m: float = 0.005
     handover: str = "above"
     handover_min_m: float = 0.03
     num_threads: int = 1
@@ -195,6 +221,11 @@ class LearnedPolicy:
             raise ValueError(f"learned policy: contact_xy must be 'policy' or 'follow', got {self.cfg.contact_xy!r}")
         if self.cfg.max_push_n < 0:
             raise ValueError(f"learned policy: max_push_n must be >= 0 (0 = off), got {self.cfg.max_push_n}")
+        if self.cfg.slow_zone_m < 0 or self.cfg.slow_step_m <= 0:
+            raise ValueError(f"learned policy: slow_zone_m must be >= 0 (0 = off) and slow_step_m > 0, got "
+                             f"{self.cfg.slow_zone_m} / {self.cfg.slow_step_m}")
+        if not 0.0 <= self.cfg.release_below < 1.0:
+            raise ValueError(f"learned policy: release_below must be in [0, 1) (0 = off), got {self.cfg.release_below}")
         self._segment = _make_segmenter(self.cfg) if self.variant == "brickcraft" else None
         fb = self.cfg.fallback_segmenter
         if fb and fb == self.cfg.segmenter:
@@ -225,6 +256,12 @@ class LearnedPolicy:
         self.guarded_cycles = self.limited_cycles = self.contact_cycles = self._contact_streak = 0
         self._done = False
         self._carry: deque = deque()
+        self._contact_z: float | None = None
+        self._touched = False
+        self._touch_streak = self.slowed_cycles = self.held_open_cycles = 0
+        self._grip_open0: float | None = None
+        self.aborted = False
+        self._yaw_cmd = 0.0
         self._step = None
         self._grounded = False
         self.handover_cycles = 0
@@ -254,6 +291,10 @@ class LearnedPolicy:
         self._streak = 0
         self.guarded_cycles = self.limited_cycles = self.contact_cycles = self._contact_streak = 0
         self.cycles, self.chunks, self.handover_cycles, self.phase = 0, 0, 0, "approach"
+        self._touched, self._touch_streak, self.slowed_cycles, self.held_open_cycles = False, 0, 0, 0
+        self._grip_open0, self.aborted = None, False
+        self._yaw_cmd = float(world.robot.ee_yaw()) if hasattr(world, "robot") else 0.0
+        self._contact_z = planned_contact_ee_z(step) if self.cfg.slow_zone_m > 0 else None
         self._step, self._first_masks, self._tracker, self._grounded = step, None, None, False
         self.reference = self.grounding = None
         self._carry = deque(self._handover_plan(step, world)) if self.cfg.handover == "above" else deque()
@@ -320,7 +361,12 @@ class LearnedPolicy:
             p, y, g, name = self._carry.popleft()
             self.phase = name
             self.handover_cycles += 1
+            self._yaw_cmd = float(y)
             return Action(np.asarray(p, dtype=float).copy(), float(y), float(g))
+        proprio = np.asarray(obs.proprio.as_array(), dtype=np.float64)
+        if self._lost_brick(proprio):
+            self._done, self.phase, self.aborted = True, "lost", True
+            return Action(np.asarray(proprio[:3], dtype=float).copy(), self._yaw_cmd, 0.0)
         frames = obs.frames
         missing = [v for v in self.views if v not in frames]
         if missing:
@@ -330,7 +376,6 @@ class LearnedPolicy:
             self._ground(ws)
             self.phase = "approach"
         wrist = np.asarray(frames["wrist"].rgb, dtype=np.uint8)
-        proprio = np.asarray(obs.proprio.as_array(), dtype=np.float64)
         self.manual = self._workspace_input(ws)
         self.history.push(self.manual, wrist, proprio)
         if not self._queue:
@@ -339,7 +384,10 @@ class LearnedPolicy:
             self.chunks += 1
         a = self._queue.popleft()
         action = Action(np.asarray(a[:3], dtype=float), float(a[3]), float(np.clip(a[4], 0.0, 1.0)))
+        self._yaw_cmd = float(action.yaw_rad)
+        self._latch_release(action, proprio)
         self._limit_step(action, proprio)
+        self._slow_zone(action, proprio)
         self._contact(action, proprio)
         self._guard(action, proprio)
         self._guarded_move(action)
@@ -350,6 +398,16 @@ class LearnedPolicy:
         return action
 
     # -- internals ---------------------------------------------------------------------------------------------
+    def _lost_brick(self, proprio: np.ndarray) -> bool:
+        """Grasp-loss abort (``LearnedConfig.abort_on_loss``): the fingers closed past the held brick's width."""
+        if not self.cfg.abort_on_loss or self._released_at is not None:
+            return False
+        opening = float(proprio[7])
+        if self._grip_open0 is None:
+            self._grip_open0 = opening
+            return False
+        return opening < self._grip_open0 - self.cfg.loss_opening_m
+
     def _predict(self, obs: dict) -> np.ndarray:
         """One chunk; with ``samples > 1`` the per-step median of that many denoised chunks (one encoder pass)."""
         k = int(self.cfg.samples)
@@ -392,6 +450,37 @@ class LearnedPolicy:
         if n > lim:
             action.pos_m[:] = ee + d * (lim / n)
             self.limited_cycles += 1
+
+    def _latch_release(self, action: Action, proprio: np.ndarray) -> None:
+        """Release hysteresis (``LearnedConfig.release_below``): set ``action.gripper`` in place."""
+        if self.cfg.release_below <= 0:
+            return
+        if self._released_at is not None:
+            action.gripper = 0.0
+            return
+        if float(proprio[10]) >= self.cfg.contact_n and action.gripper >= self.cfg.open_below:
+            self._touch_streak += 1
+            self._touched = self._touched or self._touch_streak >= self.cfg.guard_cycles
+        else:
+            self._touch_streak = 0
+        if self._touched and action.gripper < self.cfg.release_below:
+            action.gripper = 0.0
+        elif not self._touched and self.cfg.hold_until_contact and action.gripper < self.cfg.open_below:
+            action.gripper = 1.0
+            self.held_open_cycles += 1
+
+    def _slow_zone(self, action: Action, proprio: np.ndarray) -> None:
+        """Planned-contact slow zone (``LearnedConfig.slow_zone_m``): bound a descent command in place."""
+        if self._contact_z is None or self._released_at is not None:
+            return
+        z = float(proprio[2])
+        if z > self._contact_z + self.cfg.slow_zone_m + self.cfg.max_step_m:
+            return
+        # from above the zone a command may enter it by one slow step at most
+        floor = min(z, self._contact_z + self.cfg.slow_zone_m) - self.cfg.slow_step_m
+        if float(action.pos_m[2]) < floor:
+            action.pos_m[2] = floor
+            self.slowed_cycles += 1
 
     def _contact(self, action: Action, proprio: np.ndarray) -> None:
         """Press compliance in contact (``LearnedConfig.contact_press``): clamp ``action.pos_m[2]`` in place.
@@ -454,6 +543,19 @@ class LearnedPolicy:
         self.phase = "retreat" if self.cycles > self._released_at else "release"
         if z >= self._release_z + self.cfg.retreat_m or self.cycles - self._released_at >= self.cfg.retreat_cycles:
             self._done = True
+
+
+def planned_contact_ee_z(step: Any) -> float:
+    """EE height (m) at which the step's target, held at the pick skill's nominal grasp, first touches the studs.
+
+    From the plan only: the target's designed (seated) centre height plus the stud height, plus the grasp's
+    nominal EE-above-centre offset. Horizontal placement does not enter.
+    """
+    from brickcraft.sim.geometry import STUD_HEIGHT_M, brick_pose_m
+    from brickcraft.skills.pick import PickConfig
+
+    centre, _ = brick_pose_m(step.tgt, (0, 0))
+    return float(centre[2]) + STUD_HEIGHT_M + PickConfig().grasp_z_offset_m
 
 
 def load_learned_policy(config: LearnedConfig, policy_overrides: dict | None = None) -> LearnedPolicy:

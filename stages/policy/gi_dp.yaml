@@ -28,7 +28,13 @@ contact_n: 3.0        # wrist force z that counts as contact
 press_step_m: 0.001
 max_press_m: 0.002
 contact_xy: policy    # in contact: the network's x/y | follow: the EE's own (laterally compliant press)
-max_push_n: 0.0       # guarded move: the arm stops descending once the support pushes back harder (N; 0 = off)
+max_push_n: 12.0      # guarded move: the arm stops descending once the support pushes back harder (N; 0 = off)
+slow_zone_m: 0.008    # planned-contact slow zone: this high above the planned touch-down, descend <= slow_step_m/cycle (0 = off)
+slow_step_m: 0.0015
+release_below: 0.9    # after contact, a gripper command below this is the release, latched open (0 = off)
+hold_until_contact: true  # with release_below: no release before the held brick has touched anything
+abort_on_loss: true   # end the skill once the fingers close past the held brick (it slipped out)
+loss_opening_m: 0.005
 handover: above       # carry the picked brick above its target first (where demos start) | none
 handover_min_m: 0.03  # no carry when already this close
 num_threads: 1

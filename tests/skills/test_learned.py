@@ -308,6 +308,82 @@ def test_lateral_compliance_and_guarded_move_in_contact():
     assert opened.max_push_n == 0.0  # releasing: no guarded move
 
 
+def test_planned_contact_slow_zone_bounds_the_touch_down():
+    from brickcraft.bricks.library import get_brick_type
+    from brickcraft.bricks.model import Brick
+    from brickcraft.sim.geometry import STUD_HEIGHT_M, brick_pose_m
+    from brickcraft.skills.learned import planned_contact_ee_z
+    from brickcraft.skills.pick import PickConfig
+
+    pol = DiffusionPolicy(expected_policy_config("small", TINY))
+    with pytest.raises(ValueError, match="slow_zone_m"):
+        LearnedPolicy(pol, LearnedConfig(slow_zone_m=-0.01))
+    tgt = Brick("t", get_brick_type("duplo_2x2"), (3, 1, 4), 0)
+    step = type("S", (), {"tgt": tgt})()
+    z0 = planned_contact_ee_z(step)
+    seated = float(brick_pose_m(tgt, (5, 7))[0][2])  # the structure's horizontal placement does not matter
+    assert z0 == pytest.approx(seated + STUD_HEIGHT_M + PickConfig().grasp_z_offset_m)
+    learned = LearnedPolicy(pol, LearnedConfig(slow_zone_m=0.008, slow_step_m=0.0015, max_step_m=0.01))
+    learned._contact_z = z0
+
+    def cmd(z_ee, z_cmd, grip=1.0):
+        a = Action(np.array([0.4, 0.0, z_cmd]), 0.0, grip)
+        learned._slow_zone(a, np.r_[0.4, 0.0, z_ee, 0, 0, 0, 1, 1.0, 0, 0, 0.0])
+        return a.pos_m[2]
+
+    assert cmd(z0 + 0.05, z0 + 0.04) == pytest.approx(z0 + 0.04)  # far above: the policy's speed
+    assert cmd(z0 + 0.004, z0 - 0.01) == pytest.approx(z0 + 0.0025)  # in the zone: 1.5 mm per cycle
+    assert cmd(z0 + 0.012, z0) == pytest.approx(z0 + 0.008 - 0.0015)  # entering: stops just inside the zone
+    assert cmd(z0 + 0.004, z0 + 0.02) == pytest.approx(z0 + 0.02)  # rising is free
+    assert learned.slowed_cycles == 2
+
+
+def test_release_latch_after_contact():
+    pol = DiffusionPolicy(expected_policy_config("small", TINY))
+    with pytest.raises(ValueError, match="release_below"):
+        LearnedPolicy(pol, LearnedConfig(release_below=1.0))
+    learned = LearnedPolicy(pol, LearnedConfig(release_below=0.9, contact_n=3.0, guard_cycles=2))
+
+    def grip(g, fz):
+        a = Action(np.array([0.4, 0.0, 0.1]), 0.0, g)
+        learned._latch_release(a, np.r_[0.4, 0.0, 0.1, 0, 0, 0, 1, 1.0, 0, 0, fz])
+        learned._update_phase(a, np.r_[0.4, 0.0, 0.1, 0, 0, 0, 1, 1.0, 0, 0, fz])
+        return a.gripper
+
+    assert grip(0.8, 0.0) == pytest.approx(0.8)  # before any contact a 0.8 still holds
+    assert grip(1.0, 5.0) == 1.0 and grip(0.95, 5.0) == pytest.approx(0.95)  # in contact, closed
+    assert grip(0.6, 1.0) == 0.0  # a hesitant vote after contact is the release ...
+    assert learned.phase == "release" and grip(1.0, 0.0) == 0.0  # ... and stays open
+    learned = LearnedPolicy(pol, LearnedConfig(release_below=0.9, hold_until_contact=True, contact_n=3.0,
+                                               guard_cycles=2))
+    assert grip(0.2, 0.0) == 1.0 and learned.held_open_cycles == 1  # no release in free air
+    assert learned.phase != "release"
+    grip(1.0, 5.0), grip(1.0, 5.0)
+    assert grip(0.2, 5.0) == 0.0 and learned.phase == "release"  # after the touch it opens
+
+
+def test_grasp_loss_ends_the_skill_with_the_hand_open():
+    class _Obs:
+        def __init__(self, opening):
+            self.frames = {}
+            self.proprio = type("P", (), {"as_array": lambda s: np.r_[0.4, 0.0, 0.1, 0, 0, 0, 1, opening, 0, 0, 0]})()
+
+    pol = DiffusionPolicy(expected_policy_config("small", TINY))
+    learned = LearnedPolicy(pol, LearnedConfig(loss_opening_m=0.005))
+    assert not learned._lost_brick(_Obs(0.031).proprio.as_array())  # the first cycle: the held width
+    assert not learned._lost_brick(_Obs(0.029).proprio.as_array())  # pads settling
+    assert learned._lost_brick(_Obs(0.012).proprio.as_array())      # closing on nothing
+    learned._released_at = 3
+    assert not learned._lost_brick(_Obs(0.0).proprio.as_array())    # after the release closing is no loss
+    learned._grounded, learned._released_at, learned._yaw_cmd = True, None, 0.7
+    a = learned.act(_Obs(0.0))  # act() ends the skill at once, holding the pose with the gripper open
+    assert learned.done and learned.aborted and learned.phase == "lost"
+    assert a.gripper == 0.0 and a.yaw_rad == pytest.approx(0.7) and np.allclose(a.pos_m, [0.4, 0.0, 0.1])
+    off = LearnedPolicy(pol, LearnedConfig(abort_on_loss=False))
+    off._lost_brick(_Obs(0.031).proprio.as_array())
+    assert not off._lost_brick(_Obs(0.0).proprio.as_array())
+
+
 def test_grounding_falls_back_to_the_second_segmenter():
     from brickcraft.perception.segmentation import segment_color
     from brickcraft.perception.types import EntityMasks
