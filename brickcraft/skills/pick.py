@@ -114,7 +114,7 @@ def upright_condition(world, brick_id: str, cfg: PickConfig, where: str = "lies"
 
 
 def pick_precondition(world, brick_id: str, cfg: PickConfig) -> Condition:
-    """Brick visible from the workspace camera and within the arm's reach."""
+    """Brick visible from the workspace camera, within the arm's reach, and upright."""
     if brick_id not in world.bodies:
         return Condition(False, f"brick {brick_id!r} is not in the world")
     pos, _ = world.brick_pose(brick_id)
@@ -127,7 +127,7 @@ def pick_precondition(world, brick_id: str, cfg: PickConfig) -> Condition:
 
 
 def grasp_postcondition(world, brick_id: str, cfg: PickConfig, rest_z_m: float | None = None) -> Condition:
-    """Stable grasp: held, lifted with the gripper, and the finger opening matches the brick's width."""
+    """Stable grasp: held, lifted with the gripper, upright in the hand, finger opening at the brick's width."""
     body = world.bodies.get(brick_id)
     if body is None or world.held != body:
         return Condition(False, "brick not held (dropped or never grasped)")
