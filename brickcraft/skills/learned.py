@@ -136,8 +136,8 @@ class LearnedConfig:
     press_force_n: float = 10.0
     force_guard: bool = True
     guard_cycles: int = 2
-    retreat_m: float = 0.02
-    retreat_cycles: int = 12
+    retreat_m: float = 0.06
+    retreat_cycles: int = 20
     max_cycles: int = 150
     execute_steps: int = 0
     max_step_m: float = 0.01

@@ -17,8 +17,8 @@ open_below: 0.5       # gripper command below this = open (the release)
 press_force_n: 10.0   # wrist force z marking the press phase; the force guard's threshold
 force_guard: true     # commanded height no lower than at first contact (the expert's force-guarded press)
 guard_cycles: 2       # consecutive cycles of press_force_n that count as contact (not an inertial spike)
-retreat_m: 0.02       # done: risen this much above the release height ...
-retreat_cycles: 12    # ... or this many cycles after the release
+retreat_m: 0.06       # done: risen this much above the release height (the expert retreats 6 cm: a clear view for the post-condition) ...
+retreat_cycles: 20    # ... or this many cycles after the release
 max_cycles: 150       # done after this many cycles regardless
 execute_steps: 0      # actions run per predicted chunk (0 = the checkpoint's action_horizon)
 max_step_m: 0.01      # velocity limit: a command stays within this of the EE (m per 10 Hz cycle; 0 = off)
