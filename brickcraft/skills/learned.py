@@ -293,7 +293,7 @@ class LearnedPolicy:
         self.cycles, self.chunks, self.handover_cycles, self.phase = 0, 0, 0, "approach"
         self._touched, self._touch_streak, self.slowed_cycles, self.held_open_cycles = False, 0, 0, 0
         self._grip_open0, self.aborted = None, False
-        self._yaw_cmd = float(world.robot.ee_yaw()) if hasattr(world, "robot") else 0.0
+        self._yaw_cmd = float(world.robot.ee_yaw())
         self._contact_z = planned_contact_ee_z(step) if self.cfg.slow_zone_m > 0 else None
         self._step, self._first_masks, self._tracker, self._grounded = step, None, None, False
         self.reference = self.grounding = None
@@ -451,6 +451,10 @@ class LearnedPolicy:
             action.pos_m[:] = ee + d * (lim / n)
             self.limited_cycles += 1
 
+    def _touching(self, action: Action, proprio: np.ndarray) -> bool:
+        """This cycle counts towards contact: commanded closed and wrist force z at least ``contact_n``."""
+        return action.gripper >= self.cfg.open_below and float(proprio[10]) >= self.cfg.contact_n
+
     def _latch_release(self, action: Action, proprio: np.ndarray) -> None:
         """Release hysteresis (``LearnedConfig.release_below``): set ``action.gripper`` in place."""
         if self.cfg.release_below <= 0:
@@ -458,7 +462,7 @@ class LearnedPolicy:
         if self._released_at is not None:
             action.gripper = 0.0
             return
-        if float(proprio[10]) >= self.cfg.contact_n and action.gripper >= self.cfg.open_below:
+        if self._touching(action, proprio):
             self._touch_streak += 1
             self._touched = self._touched or self._touch_streak >= self.cfg.guard_cycles
         else:
@@ -494,8 +498,7 @@ class LearnedPolicy:
         if not self.cfg.contact_press or self._released_at is not None:
             return
         f, z = float(proprio[10]), float(proprio[2])
-        touching = action.gripper >= self.cfg.open_below and f >= self.cfg.contact_n
-        self._contact_streak = self._contact_streak + 1 if touching else 0
+        self._contact_streak = self._contact_streak + 1 if self._touching(action, proprio) else 0
         if self._contact_streak < self.cfg.guard_cycles:
             return
         if self.cfg.contact_xy == "follow":  # laterally compliant: no position error pushes the structure sideways
