@@ -30,6 +30,8 @@ class DemoSettings:
         noise_xy_mm, noise_z_mm, noise_yaw_deg: expert waypoint noise on the free-space waypoints.
         align_noise_mm: noise on the aligned / press waypoints (keep below the 3 mm capture tolerance).
         masks: record ground-truth masks.
+        dart_xy_mm: DART-style executed x/y perturbation during the descent (``ScriptedConfig.dart_xy_mm``;
+            the recorded action is the unperturbed one).
     """
 
     image_size: int = 96
@@ -40,6 +42,7 @@ class DemoSettings:
     noise_yaw_deg: float = 2.0
     align_noise_mm: float = 0.3
     masks: bool = True
+    dart_xy_mm: float = 0.0
 
 
 @dataclass
@@ -108,7 +111,7 @@ def _configs(s: DemoSettings):
         ambient_range=(0.6, 0.6), diffuse_range=(0.5, 0.5), distractors=(0, 0), feeder_xy_mm=0.0, feeder_yaw_deg=0.0)
     world = WorldConfig(workspace_size=s.image_size, wrist_size=s.image_size)
     scripted = ScriptedConfig(noise_xy_mm=s.noise_xy_mm, noise_z_mm=s.noise_z_mm, noise_yaw_deg=s.noise_yaw_deg,
-                              align_noise_mm=s.align_noise_mm)
+                              align_noise_mm=s.align_noise_mm, dart_xy_mm=s.dart_xy_mm)
     return world, trial, scripted, ExecConfig(retries=0, max_cycles=s.max_cycles)
 
 

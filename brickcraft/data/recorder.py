@@ -131,5 +131,7 @@ class RecordingPolicy:
             seg = obs.frames[self.recorder.views[0]].seg
             masks = {k: body_mask(seg, ids) for k, ids in self._ids.items()}
             masks["mask_ref"] &= masks["mask_str"]
-        self.recorder.add(obs.frames, obs.proprio, action, masks)
+        # a DART expert executes a perturbed action but labels the planned one: record the label
+        label = getattr(self.policy, "label", None)
+        self.recorder.add(obs.frames, obs.proprio, label if label is not None else action, masks)
         return action

@@ -45,7 +45,7 @@ class CollectConfig:
         skills: skills to collect.
         episodes_per_skill: demonstrations per skill, spread evenly over its structures.
         seed: collection seed (trial seeds derive from it, the case order and the repetition).
-        image_size, randomize, max_cycles, noise_*, align_noise_mm, masks: see ``DemoSettings``.
+        image_size, randomize, max_cycles, noise_*, align_noise_mm, masks, dart_xy_mm: see ``DemoSettings``.
     """
 
     out: str = "outputs/demos"
@@ -62,6 +62,7 @@ class CollectConfig:
     noise_yaw_deg: float = 2.0
     align_noise_mm: float = 0.3
     masks: bool = True
+    dart_xy_mm: float = 0.0
 
 
 @register("collect.demos")
@@ -77,7 +78,7 @@ class CollectDemosStage(Stage):
     def run(self, ctx: Any) -> dict[str, Any]:
         c = self.config
         settings = DemoSettings(c.image_size, c.randomize, c.max_cycles, c.noise_xy_mm, c.noise_z_mm,
-                                c.noise_yaw_deg, c.align_noise_mm, c.masks)
+                                c.noise_yaw_deg, c.align_noise_mm, c.masks, c.dart_xy_mm)
         store = EpisodeStore.create(c.out, (c.image_size, c.image_size), creator={"stage": "collect.demos",
                                                                                   "config": asdict(c)})
         removed = store.clean_temp()

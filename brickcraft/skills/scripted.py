@@ -8,6 +8,13 @@ once the wrist force reaches ``press_force_n`` it goes no lower) -> ``release``
 -> ``retreat``. Waypoint noise (``noise_*``) varies demonstrations; ``align_noise_mm`` perturbs the aligned
 and press waypoints themselves (keep it below the capture tolerance for successful demonstrations).
 
+DART-style recovery data (``dart_xy_mm`` > 0): during ``above`` and ``aligned`` the *executed* x/y command is the
+planned one plus a slowly varying offset (an AR(1) process per cycle, correlation ``dart_corr``, stationary std
+``dart_xy_mm``), faded to zero as the held brick's bottom comes within ``dart_clear_m`` (+ ``dart_fade_m`` ramp)
+of the structure's top, so the perturbation never pushes the brick into a neighbour; ``label`` keeps the planned
+(unperturbed) action, which is what a recorder should store. A policy trained on it sees off-target states
+during the descent and the expert's correction back, instead of only on-target states.
+
 Interface as a policy: ``reset(step, world)``, then ``act(obs) -> Action`` once per control cycle until
 ``done``. ``views`` lists the camera views it needs (none).
 """
@@ -44,6 +51,10 @@ class ScriptedConfig:
     noise_z_mm: float = 0.0
     noise_yaw_deg: float = 0.0
     align_noise_mm: float = 0.0
+    dart_xy_mm: float = 0.0
+    dart_corr: float = 0.85
+    dart_clear_m: float = 0.004
+    dart_fade_m: float = 0.01
 
 
 class PolicyDone(RuntimeError):
@@ -94,6 +105,10 @@ class ScriptedExpert:
         self.target: Brick | None = None
         self._z_floor: float | None = None
         self._last_z: float | None = None
+        self._top_z = 0.0
+        self._bottom_below_ee = 0.0
+        self._dart = np.zeros(2)
+        self.label: Action | None = None
 
     @property
     def done(self) -> bool:
@@ -115,6 +130,7 @@ class ScriptedExpert:
         bt = self.target.type
         held_bottom_below_ee = float(ee_pos[2] - (centre[2] - bt.height_m / 2))
         safe_z = max(top_z + cfg.clearance_m + held_bottom_below_ee, float(ee_pos[2]) + cfg.clearance_m)
+        self._top_z, self._bottom_below_ee = float(top_z), held_bottom_below_ee
 
         def n(scale_mm):
             return rng.normal(0.0, scale_mm / 1000.0, 3) if scale_mm > 0 else np.zeros(3)
@@ -147,6 +163,21 @@ class ScriptedExpert:
         self._plan = sample_min_jerk(cur, cur_yaw, wps, world.cfg.control_hz)
         self._i = 0
         self._z_floor: float | None = None
+        self._dart = np.zeros(2)
+        self.label = None
+
+    def _dart_offset(self, name: str, p: np.ndarray) -> np.ndarray:
+        """The executed-minus-planned x/y offset of this cycle (metres; zero unless ``dart_xy_mm`` > 0)."""
+        cfg = self.cfg
+        if cfg.dart_xy_mm <= 0:
+            return np.zeros(2)
+        a = float(cfg.dart_corr)
+        self._dart = a * self._dart + math.sqrt(1.0 - a * a) * self.rng.normal(0.0, cfg.dart_xy_mm / 1000.0, 2)
+        if name not in ("above", "aligned"):
+            return np.zeros(2)
+        bottom_z = float(p[2]) - self._bottom_below_ee
+        w = (bottom_z - self._top_z - cfg.dart_clear_m) / max(cfg.dart_fade_m, 1e-9)
+        return float(np.clip(w, 0.0, 1.0)) * self._dart
 
     def act(self, obs=None) -> Action:
         """The next 10 Hz action."""
@@ -163,4 +194,7 @@ class ScriptedExpert:
         if self._z_floor is not None and name in ("press", "release"):
             p[2] = max(p[2], self._z_floor)
         self._last_z = float(p[2])
-        return Action(p, float(y), float(g))
+        self.label = Action(p, float(y), float(g))
+        executed = p.copy()
+        executed[:2] += self._dart_offset(name, p)
+        return Action(executed, float(y), float(g))

@@ -14,3 +14,4 @@ noise_z_mm: 0.0
 noise_yaw_deg: 2.0
 align_noise_mm: 0.3         # on the aligned/press waypoints (keep < the 3 mm capture tolerance)
 masks: true                 # ground-truth masks from the segmentation buffer
+dart_xy_mm: 0.0             # DART recovery data: executed x/y perturbation during the descent, label unperturbed

@@ -92,3 +92,25 @@ def test_augment_recipe_writes_manual_layer(collected):
     r2 = run_recipe(RECIPES / "augment.yaml", [f"store={tmp / 'ds'}", "executor=serial", "segmenter=oracle",
                                                "overlay=bbox", f"hydra.run.dir={tmp / 'aug2'}"])[0]
     assert r2.metrics["augment/ref_iou_mean"] == 1.0 and store.layers() == ["manual_bbox", "manual_dim"]
+
+
+def test_recording_policy_stores_the_label_of_a_dart_expert_not_the_executed_action():
+    from types import SimpleNamespace
+
+    from brickcraft.data.recorder import EpisodeRecorder, RecordingPolicy
+    from brickcraft.sim.world import Action
+
+    class Perturbed:
+        views, done, phase = (), False, "aligned"
+
+        def act(self, obs):
+            self.label = Action(np.array([0.1, 0.2, 0.3]), 0.0, 1.0)
+            return Action(np.array([0.102, 0.199, 0.3]), 0.0, 1.0)
+
+    rec = EpisodeRecorder()
+    pol = RecordingPolicy(Perturbed(), rec, masks=False)
+    img = np.zeros((4, 4, 3), np.uint8)
+    obs = SimpleNamespace(frames={"workspace": img, "wrist": img}, proprio=np.zeros(11, np.float32))
+    executed = pol.act(obs)
+    assert np.allclose(executed.pos_m, [0.102, 0.199, 0.3])          # the world gets the perturbed command
+    assert np.allclose(rec._steps["action"][0][:3], [0.1, 0.2, 0.3])   # the data gets the plan

@@ -52,3 +52,48 @@ def test_same_seed_same_trial(pyramid_plan):
     finally:
         wa.close()
         wb.close()
+
+
+class _Spy:
+    """Passes a policy through, keeping (executed action, label, phase, held-brick bottom height) per cycle."""
+
+    def __init__(self, policy):
+        self.policy, self.rows = policy, []
+        self.views = getattr(policy, "views", ())
+
+    done = property(lambda self: self.policy.done)
+    phase = property(lambda self: self.policy.phase)
+
+    def reset(self, step, world):
+        self.policy.reset(step, world)
+
+    def act(self, obs):
+        a = self.policy.act(obs)
+        lab = self.policy.label
+        bottom = float(lab.pos_m[2]) - self.policy._bottom_below_ee
+        self.rows.append((a.pos_m.copy(), lab.pos_m.copy(), self.policy.phase, bottom - self.policy._top_z))
+        return a
+
+
+def test_dart_expert_perturbs_the_descent_but_labels_the_plan_and_still_seats():
+    from brickcraft.sim.execute import ExecConfig, run_skill_trial
+    from brickcraft.skills.scripted import ScriptedConfig
+
+    base, ref, tgt = CASES["beside"]
+    case = SkillCase("test/beside", "beside", "seen", base, ref, tgt)
+    step = case.plan_step()
+    world = build_world(make_trial(step.after, 5))
+    try:
+        spy = _Spy(ScriptedExpert(ScriptedConfig(dart_xy_mm=2.0), seed=5))
+        r = run_skill_trial(world, step, spy, ExecConfig(retries=0), 5, case.name, case.skill, case.split)
+    finally:
+        world.close()
+    assert r.success, r.failure
+    off_mm = np.array([np.linalg.norm(a[:2] - lab[:2]) * 1000 for a, lab, _, _ in spy.rows])
+    z_gap = np.array([g for *_, g in spy.rows])
+    phases = [ph for _, _, ph, _ in spy.rows]
+    assert all(np.array_equal(a[2], lab[2]) for a, lab, _, _ in spy.rows)   # only x/y is perturbed
+    assert off_mm.max() > 1.0                                              # the descent really is off the plan
+    near = z_gap < 0.004
+    assert near.any() and off_mm[near].max() == 0.0                        # never within 4 mm of the top
+    assert all(o == 0.0 for o, ph in zip(off_mm, phases) if ph not in ("above", "aligned"))
