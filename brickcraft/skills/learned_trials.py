@@ -20,14 +20,21 @@ from brickcraft.skills.learned import LearnedConfig, LearnedPolicy, load_learned
 
 def run_learned_trials(make_policy: Callable[[], LearnedPolicy], eval_dir: str = "designs/eval",
                        split: str = "seen", skills: list[str] | None = None, per_case: int = 1, seed: int = 1000,
-                       image_size: int = 96, max_cycles: int = 200, limit: int = 0) -> list[dict[str, Any]]:
-    """One row per trial: case, skill, split, seed, success, failure, cycles, chunks, wall_s."""
+                       image_size: int = 96, max_cycles: int = 200, limit: int = 0,
+                       spread: int = 0) -> list[dict[str, Any]]:
+    """One row per trial: case, skill, split, seed, success, failure, cycles, chunks, wall_s.
+
+    ``spread`` > 0 keeps that many cases, evenly spaced over the split's list (which is ordered by skill), so a
+    short run still covers every skill; ``limit`` stops after that many trials.
+    """
     from brickcraft.data.collect import DemoSettings, _configs, seen_cases, trial_seed
     from brickcraft.sim.execute import run_skill_trial
     from brickcraft.sim.trial import build_world, make_trial
 
     world_cfg, trial_cfg, _, exec_cfg = _configs(DemoSettings(image_size=image_size, max_cycles=max_cycles))
     cases = seen_cases(eval_dir, skills, split)
+    if 0 < spread < len(cases):
+        cases = [cases[int(j * len(cases) / spread)] for j in range(spread)]
     rows = []
     for i, (case, _file) in enumerate(cases):
         for k in range(per_case):

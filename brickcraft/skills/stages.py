@@ -120,6 +120,9 @@ class TrainDiffusionStage(Stage):
         m = {"train/final_loss": round(r.final_loss, 6), "train/samples_per_s": round(r.samples_per_s, 2),
              "train/wall_s": round(r.wall_s, 2), "train/steps": r.steps, "train/episodes": r.num_episodes,
              "train/resumed_from_step": r.resumed_from_step}
+        if r.rollouts:
+            m["train/rollout_success"] = round(r.rollouts[-1]["success_rate"], 4)
+            m["train/rollout_wall_s"] = round(r.rollout_wall_s, 2)
         if hasattr(ctx, "add_metrics"):
             ctx.add_metrics(m)
         log = getattr(ctx, "log", None)

@@ -35,6 +35,11 @@ class TrainSettings:
         checkpoint_every, plot_every: periodic ``checkpoints/latest.pt`` / ``loss_curve.png``.
         num_threads: torch threads (1 on a shared machine).
         resume: continue from ``<out>/checkpoints/latest.pt`` when present.
+        rollouts: small closed-loop rollouts after every periodic checkpoint and at the end: this many single-step
+            trials (``brickcraft.skills.rollouts``; ``rollouts.jsonl`` + ``rollouts.png``). 0 = off.
+        rollout_split: structures of those trials (``seen`` | ``unseen``).
+        rollout_eval_dir: evaluation-set folder of those trials.
+        rollout_max_cycles: cycle limit of each of those trials.
     """
 
     preset: str = "small"
@@ -52,6 +57,10 @@ class TrainSettings:
     plot_every: int = 1000
     num_threads: int = 1
     resume: bool = True
+    rollouts: int = 0
+    rollout_split: str = "seen"
+    rollout_eval_dir: str = "designs/eval"
+    rollout_max_cycles: int = 200
 
 
 @dataclass
@@ -66,6 +75,8 @@ class TrainOutcome:
     wall_s: float
     num_episodes: int
     resumed_from_step: int
+    rollouts: list = field(default_factory=list)
+    rollout_wall_s: float = 0.0
 
 
 def command_line() -> str:
@@ -123,14 +134,24 @@ def train_from_store(store: Any, s: TrainSettings, out_dir: str | Path, seed: in
             "goal": s.goal if cfg.variant == "gi_dp" else "", "store": str(getattr(store, "root", store)),
             "skills": list(s.skills), "split": s.split, "num_episodes": len(dataset)}
     _patch_extra(policy, info)
+    hook = None
+    if s.rollouts > 0:
+        from brickcraft.skills.rollouts import RolloutHook
+
+        hook = RolloutHook(out, s.preset, s.overlay, s.rollouts, s.rollout_split, s.rollout_eval_dir,
+                           policy_overrides=s.policy, max_cycles=s.rollout_max_cycles)
     t0 = time.perf_counter()
-    r = train_policy(policy, dataset, tc, out, progress=progress, resume_from=resume, wrap_steps=wrap_steps)
-    wall = time.perf_counter() - t0
+    r = train_policy(policy, dataset, tc, out, progress=progress, resume_from=resume, wrap_steps=wrap_steps,
+                     on_checkpoint=hook)
     # the final policy.pt drops the optimiser / LR state (half the file); checkpoints/latest.pt keeps it for resume
     slim = {k: v for k, v in read_checkpoint(r.checkpoint)["extra"].items() if k not in ("optimizer", "lr_schedule")}
     policy.save_checkpoint(r.checkpoint, slim)
+    if hook is not None:
+        hook(r.steps, policy, r.checkpoint)
+    wall = time.perf_counter() - t0
     final = float(sum(r.losses[-50:]) / len(r.losses[-50:])) if r.losses else float("nan")
-    return TrainOutcome(r.checkpoint, r.loss_curve_png, r.steps, final, r.samples_per_s, wall, len(dataset), start)
+    return TrainOutcome(r.checkpoint, r.loss_curve_png, r.steps, final, r.samples_per_s, wall, len(dataset), start,
+                        hook.history() if hook is not None else [], hook.wall_s if hook is not None else 0.0)
 
 
 def _patch_extra(policy: Any, info: dict) -> None:

@@ -15,4 +15,8 @@ checkpoint_every: 1000 # checkpoints/latest.pt (resume point)
 plot_every: 1000       # loss_curve.png
 num_threads: 1         # torch threads (1 on the shared 2-core machine)
 resume: true           # continue from <out>/checkpoints/latest.pt when present
+rollouts: 0            # small closed-loop rollouts (this many single-step trials) at each checkpoint + the end; 0 = off
+rollout_split: seen    # seen | unseen structures for those trials
+rollout_eval_dir: designs/eval
+rollout_max_cycles: 200
 out: ""                # training folder ("" = the node's run folder)

@@ -420,3 +420,20 @@ def test_castle_recipe_defaults_to_the_committed_learned_policy():
         assert resolve_repo_path(policy["checkpoint"]).is_file()
     scripted = load_recipe(_REPO_ROOT / "recipes" / "castle.yaml", ["policy=scripted"])
     assert scripted.cfg["policy"]["_stage_"] == "policy.scripted"
+
+
+def test_periodic_rollouts_record_closed_loop_trials_of_each_checkpoint(tmp_path):
+    """rollouts=N runs N single-step trials after each periodic checkpoint and at the end (jsonl + png)."""
+    import json
+
+    store = _synthetic_store(tmp_path / "store")
+    stage = TrainDiffusionStage(TrainDiffusionStage.Config(policy=TINY, steps=3, batch_size=4, warmup_steps=1,
+                                                           checkpoint_every=2, plot_every=0, rollouts=1,
+                                                           rollout_max_cycles=3, out=str(tmp_path / "t")))
+    m = stage.run(make_context("train", seed=0, run_dir=tmp_path / "run"), store=store)["metrics"]
+    rows = [json.loads(x) for x in (tmp_path / "t" / "rollouts.jsonl").read_text().splitlines()]
+    assert [r["step"] for r in rows] == [2, 3] and all(r["trials"] == 1 and r["split"] == "seen" for r in rows)
+    # three cycles of an untrained policy cannot place a brick: the trials really ran and failed
+    assert all(r["success_rate"] == 0.0 and sum(r["failures"].values()) == 1 for r in rows)
+    assert m["train/rollout_success"] == 0.0 and m["train/rollout_wall_s"] > 0
+    assert (tmp_path / "t" / "rollouts.png").is_file()

@@ -173,7 +173,7 @@ def train_policy(policy: DiffusionPolicy, dataset: EpisodeDataset, cfg: TrainCon
     if wrap_steps is not None:
         steps = wrap_steps(steps)  # type: ignore[arg-type]
     policy.train()
-    t0, done = time.perf_counter(), 0
+    t0, done, hook_s = time.perf_counter(), 0, 0.0
     for step in steps:
         rng, gen = _step_generators(cfg.seed, step)
         batch = sampler.batch(rng.integers(0, len(sampler), cfg.batch_size))
@@ -192,10 +192,13 @@ def train_policy(policy: DiffusionPolicy, dataset: EpisodeDataset, cfg: TrainCon
         if cfg.checkpoint_every and (step + 1) % cfg.checkpoint_every == 0 and step + 1 < cfg.steps:
             policy.save_checkpoint(latest, extra(step + 1))
             if on_checkpoint is not None:
+                h0 = time.perf_counter()
                 on_checkpoint(step + 1, policy, latest)
+                hook_s += time.perf_counter() - h0  # rollouts are not training time
+                policy.train()
         if cfg.plot_every and (step + 1) % cfg.plot_every == 0:
             save_loss_curve(losses, curve)
-    elapsed = time.perf_counter() - t0
+    elapsed = time.perf_counter() - t0 - hook_s
     final_step = max(start, cfg.steps)
     policy.save_checkpoint(latest, extra(final_step))
     final = policy.save_checkpoint(out_dir / "policy.pt", extra(final_step))
