@@ -85,6 +85,11 @@ class LearnedConfig:
             meets the studs. 0 = off.
         samples: denoised chunks per prediction (one batched call); the executed chunk is their per-step median,
             which drops the occasional sample from the wrong phase (e.g. "still descending" at the studs).
+        noise_scale: initial-noise scale of each denoising chain (sampling temperature; 1 = the trained
+            distribution, 0 = deterministic) of every action dimension but x/y; ``noise_scale_xy`` that of x/y.
+        press_timeout: the expert's timed press as a controller rule: after this many consecutive cycles with the
+            wrist at ``press_force_n`` or more (gripper closed), the release is commanded (then latched). A seated
+            brick the network keeps pressing on loads a cantilevered structure until it tips. 0 = off.
         contact_press, contact_n, press_step_m, max_press_m: press compliance while the held brick is in contact
             (see ``LearnedPolicy._contact``).
         contact_xy: in contact (as ``contact_press`` detects it): ``policy`` keeps the commanded x/y; ``follow``
@@ -142,6 +147,9 @@ class LearnedConfig:
     execute_steps: int = 0
     max_step_m: float = 0.01
     samples: int = 4
+    noise_scale: float = 1.0
+    noise_scale_xy: float = 0.3
+    press_timeout: int = 8
     contact_press: bool = True
     contact_n: float = 3.0
     press_step_m: float = 0.001
@@ -259,6 +267,7 @@ class LearnedPolicy:
         self._contact_z: float | None = None
         self._touched = False
         self._touch_streak = self.slowed_cycles = self.held_open_cycles = 0
+        self._press_streak = self.timeout_releases = 0
         self._grip_open0: float | None = None
         self.aborted = False
         self._yaw_cmd = 0.0
@@ -386,6 +395,7 @@ class LearnedPolicy:
         action = Action(np.asarray(a[:3], dtype=float), float(a[3]), float(np.clip(a[4], 0.0, 1.0)))
         self._yaw_cmd = float(action.yaw_rad)
         self._latch_release(action, proprio)
+        self._press_timeout(action, proprio)
         self._limit_step(action, proprio)
         self._slow_zone(action, proprio)
         self._contact(action, proprio)
@@ -411,9 +421,11 @@ class LearnedPolicy:
     def _predict(self, obs: dict) -> np.ndarray:
         """One chunk; with ``samples > 1`` the per-step median of that many denoised chunks (one encoder pass)."""
         k = int(self.cfg.samples)
-        if k <= 1:
+        scale = [float(self.cfg.noise_scale)] * int(self.policy.config.action_dim)
+        scale[0] = scale[1] = float(self.cfg.noise_scale_xy)  # world x/y offsets (both action frames)
+        if k <= 1 and all(v == 1.0 for v in scale):
             return self.policy.predict_action(obs, seed=self._next_seed())
-        chunks = self.policy.predict_action_samples(obs, k, seed=self._next_seed())
+        chunks = self.policy.predict_action_samples(obs, max(k, 1), seed=self._next_seed(), noise_scale=scale)
         return np.median(np.asarray(chunks), axis=0)
 
     def _load_fallback(self):
@@ -472,6 +484,16 @@ class LearnedPolicy:
         elif not self._touched and self.cfg.hold_until_contact and action.gripper < self.cfg.open_below:
             action.gripper = 1.0
             self.held_open_cycles += 1
+
+    def _press_timeout(self, action: Action, proprio: np.ndarray) -> None:
+        """Press timeout (``LearnedConfig.press_timeout``): release after that many cycles of a full press."""
+        if self.cfg.press_timeout <= 0 or self._released_at is not None:
+            return
+        pressing = action.gripper >= self.cfg.open_below and float(proprio[10]) >= self.cfg.press_force_n
+        self._press_streak = self._press_streak + 1 if pressing else 0
+        if self._press_streak > self.cfg.press_timeout:
+            action.gripper = 0.0
+            self.timeout_releases += 1
 
     def _slow_zone(self, action: Action, proprio: np.ndarray) -> None:
         """Planned-contact slow zone (``LearnedConfig.slow_zone_m``): bound a descent command in place."""

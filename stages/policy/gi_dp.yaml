@@ -23,6 +23,9 @@ max_cycles: 150       # done after this many cycles regardless
 execute_steps: 0      # actions run per predicted chunk (0 = the checkpoint's action_horizon)
 max_step_m: 0.01      # velocity limit: a command stays within this of the EE (m per 10 Hz cycle; 0 = off)
 samples: 4            # chunks denoised per prediction (batched); their per-step median is executed
+noise_scale: 1.0      # initial-noise scale of each chain but x/y (sampling temperature; 0 = deterministic)
+noise_scale_xy: 0.3   # the same for the x/y offsets (colder: less x/y drift; docs/learned.md)
+press_timeout: 8      # release after this many cycles of a full press (wrist >= press_force_n); 0 = off
 contact_press: true   # in contact: pushes bounded to max_press_m, a held height below press_force_n pushes press_step_m
 contact_n: 3.0        # wrist force z that counts as contact
 press_step_m: 0.001

@@ -168,7 +168,8 @@ def test_done_after_release_and_retreat():
     closed = np.tile([0.3, 0.0, 0.1, 0.0, 1.0], (8, 1))
     opened = np.tile([0.3, 0.0, 0.1, 0.0, 0.0], (8, 1))
     lp = LearnedPolicy(_ScriptedNet([closed, opened, opened]),  # termination only: no controller shaping
-                       LearnedConfig(retreat_m=0.02, retreat_cycles=50, samples=1, max_step_m=0, contact_press=False))
+                       LearnedConfig(retreat_m=0.02, retreat_cycles=50, samples=1, max_step_m=0, contact_press=False,
+                                     noise_scale_xy=1.0, press_timeout=0))
     lp.history.reset(goal_rgb=np.zeros((IMG, IMG, 3), np.uint8))
     lp._queue.clear()
     lp._grounded, lp.phase = True, "approach"
@@ -437,3 +438,37 @@ def test_periodic_rollouts_record_closed_loop_trials_of_each_checkpoint(tmp_path
     assert all(r["success_rate"] == 0.0 and sum(r["failures"].values()) == 1 for r in rows)
     assert m["train/rollout_success"] == 0.0 and m["train/rollout_wall_s"] > 0
     assert (tmp_path / "t" / "rollouts.png").is_file()
+
+
+def test_sampling_temperature_reaches_the_sampler_per_action_dimension(monkeypatch):
+    pol = DiffusionPolicy(expected_policy_config("small", TINY))
+    seen = []
+
+    def fake_samples(obs, k, seed=None, noise_scale=1.0):
+        seen.append((k, list(noise_scale)))
+        return np.stack([np.full((8, 5), float(i)) for i in range(k)])
+
+    monkeypatch.setattr(pol, "predict_action_samples", fake_samples)
+    chunk = LearnedPolicy(pol, LearnedConfig(samples=3, noise_scale_xy=0.5))._predict({})
+    assert seen[-1] == (3, [0.5, 0.5, 1.0, 1.0, 1.0]) and np.allclose(chunk, 1.0)  # per-step median of 0, 1, 2
+    LearnedPolicy(pol, LearnedConfig(samples=1, noise_scale=0.0, noise_scale_xy=0.0))._predict({})
+    assert seen[-1] == (1, [0.0] * 5)  # one cold sample still goes through the scaled sampler
+
+
+def test_press_timeout_releases_after_a_sustained_full_press():
+    pol = DiffusionPolicy(expected_policy_config("small", TINY))
+    learned = LearnedPolicy(pol, LearnedConfig(press_timeout=3, press_force_n=10.0))
+
+    def grip(force_z, g=1.0):
+        a = Action(np.array([0.4, 0.0, 0.1]), 0.0, g)
+        learned._press_timeout(a, np.r_[0.4, 0.0, 0.1, 0, 0, 0, 1, 1.0, 0, 0, force_z])
+        return a.gripper
+
+    assert [grip(12.0), grip(12.0), grip(5.0)] == [1.0, 1.0, 1.0]   # an interrupted press starts over
+    assert [grip(12.0) for _ in range(4)] == [1.0, 1.0, 1.0, 0.0]  # the fourth full-press cycle releases
+    assert learned.timeout_releases == 1
+    off = LearnedPolicy(pol, LearnedConfig(press_timeout=0))
+    a = Action(np.array([0.4, 0.0, 0.1]), 0.0, 1.0)
+    for _ in range(20):
+        off._press_timeout(a, np.r_[0.4, 0.0, 0.1, 0, 0, 0, 1, 1.0, 0, 0, 30.0])
+    assert a.gripper == 1.0

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 import torch
@@ -164,8 +164,12 @@ class DiffusionPolicy(nn.Module):
             nets.train(was_training)
 
     @torch.inference_mode()
-    def predict_action_samples(self, obs: Mapping[str, Any], num_samples: int, seed: int | None = None) -> np.ndarray:
+    def predict_action_samples(self, obs: Mapping[str, Any], num_samples: int, seed: int | None = None,
+                               noise_scale: float | Sequence[float] = 1.0) -> np.ndarray:
         """``num_samples`` chunks ``float32[K, action_horizon, A]`` for one (unbatched) observation.
+
+        ``noise_scale`` scales the initial noise (sampling temperature; one number or one per action dimension;
+        see ``DDIMScheduler.sample``).
 
         The observation is encoded once and the K chains are denoised as one batch from independent noise, so K
         samples cost one encoder pass plus a K-wide U-Net batch (``LearnedPolicy`` takes their per-step median).
@@ -186,7 +190,7 @@ class DiffusionPolicy(nn.Module):
             mkldnn, torch.backends.mkldnn.enabled = torch.backends.mkldnn.enabled, False
             try:
                 x = self.scheduler.sample(lambda x_t, t: unet(x_t, t, cond), (k, cfg.pred_horizon, cfg.action_dim),
-                                          generator=gen)
+                                          generator=gen, noise_scale=noise_scale)
             finally:
                 torch.backends.mkldnn.enabled = mkldnn
             seq = self.action_normalizer.unnormalize(x).numpy()

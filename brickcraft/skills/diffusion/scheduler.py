@@ -14,7 +14,7 @@ with ``abar[-1] = 1`` for the final step (so the last step returns ``x0_hat``).
 from __future__ import annotations
 
 import math
-from typing import Callable
+from typing import Callable, Sequence
 
 import torch
 
@@ -92,9 +92,18 @@ class DDIMScheduler:
         return x_s
 
     def sample(self, eps_model: Callable[[torch.Tensor, torch.Tensor], torch.Tensor], shape: tuple[int, ...],
-               generator: torch.Generator | None = None, dtype: torch.dtype = torch.float32) -> torch.Tensor:
-        """Run DDIM from pure noise; ``eps_model(x_t, t: long[B]) -> eps`` of the same shape as ``x_t``."""
-        x = torch.randn(shape, generator=generator, dtype=dtype)
+               generator: torch.Generator | None = None, dtype: torch.dtype = torch.float32,
+               noise_scale: float | Sequence[float] = 1.0) -> torch.Tensor:
+        """Run DDIM from pure noise; ``eps_model(x_t, t: long[B]) -> eps`` of the same shape as ``x_t``.
+
+        ``noise_scale`` < 1 starts from colder noise (a lower-temperature sample; 0 = the deterministic chain from
+        the origin when ``eta`` is 0): one number, or one per last-axis dimension (e.g. per action dimension).
+        """
+        scale = torch.as_tensor(noise_scale, dtype=dtype)
+        if scale.ndim > 1 or (scale.ndim == 1 and scale.shape[0] != shape[-1]):
+            raise ValueError(f"DDIM sample: noise_scale must be a number or {shape[-1]} numbers, got "
+                             f"{list(scale.shape)}")
+        x = torch.randn(shape, generator=generator, dtype=dtype) * scale
         for t in self.timesteps():
             t_batch = torch.full((shape[0],), t, dtype=torch.long)
             x = self.step(eps_model(x, t_batch), t, x, generator=generator)

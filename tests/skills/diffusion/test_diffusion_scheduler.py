@@ -68,6 +68,28 @@ def test_ddim_with_oracle_eps_recovers_x0():
     assert torch.allclose(out, x0, atol=1e-4)
 
 
+def test_noise_scale_zero_is_deterministic_and_scales_the_start():
+    sched = DDIMScheduler(100, 10, clip_sample=False)
+    starts = []
+
+    def eps(x, t):  # records the chain's start, then predicts a fixed noise: the output depends on x_T
+        if not starts:
+            starts.append(x.clone())
+        return 0.1 * x + 0.05
+
+    def run(seed, scale):
+        starts.clear()
+        out = sched.sample(eps, (2, 4, 3), generator=torch.Generator().manual_seed(seed), noise_scale=scale)
+        return out, starts[0]
+
+    a, sa = run(0, 0.0)
+    b, _ = run(1, 0.0)
+    assert torch.equal(sa, torch.zeros_like(sa)) and torch.equal(a, b) and a.abs().sum() > 0  # eta = 0 and no start noise: seed-free
+    c, sc = run(0, 1.0)
+    d, sd = run(0, 0.5)
+    assert torch.allclose(sd, 0.5 * sc) and not torch.allclose(c, d)
+
+
 def test_clip_sample_bounds_result():
     sched = DDIMScheduler(100, 10, clip_sample=True)
     out = sched.sample(lambda x, t: -5 * torch.ones_like(x), (1, 4, 2), generator=torch.Generator().manual_seed(0))
