@@ -485,12 +485,15 @@ class LearnedPolicy:
             action.gripper = 1.0
             self.held_open_cycles += 1
 
+    def _pressing(self, action: Action, proprio: np.ndarray) -> bool:
+        """A full press: gripper commanded closed and the wrist at ``press_force_n`` or more."""
+        return action.gripper >= self.cfg.open_below and float(proprio[10]) >= self.cfg.press_force_n
+
     def _press_timeout(self, action: Action, proprio: np.ndarray) -> None:
         """Press timeout (``LearnedConfig.press_timeout``): release after that many cycles of a full press."""
         if self.cfg.press_timeout <= 0 or self._released_at is not None:
             return
-        pressing = action.gripper >= self.cfg.open_below and float(proprio[10]) >= self.cfg.press_force_n
-        self._press_streak = self._press_streak + 1 if pressing else 0
+        self._press_streak = self._press_streak + 1 if self._pressing(action, proprio) else 0
         if self._press_streak > self.cfg.press_timeout:
             action.gripper = 0.0
             self.timeout_releases += 1
@@ -545,7 +548,7 @@ class LearnedPolicy:
         if not self.cfg.force_guard:
             return
         if self._z_floor is None:
-            pressing = action.gripper >= self.cfg.open_below and float(proprio[10]) >= self.cfg.press_force_n
+            pressing = self._pressing(action, proprio)
             if pressing and not self._streak:  # remember the command before the contact began
                 self._floor_candidate = self._last_cmd_z if self._last_cmd_z is not None else float(proprio[2])
             self._streak = self._streak + 1 if pressing else 0

@@ -46,7 +46,6 @@ class RolloutHook:
         self.preset, self.overlay, self.trials = preset, overlay, int(trials)
         self.split, self.eval_dir, self.seed = split, eval_dir, int(seed)
         self.overrides, self.max_cycles = dict(policy_overrides or {}) or None, int(max_cycles)
-        self.rows: list[dict[str, Any]] = []
         self.wall_s = 0.0
 
     def __call__(self, step: int, policy: Any = None, path: str | Path = "") -> dict[str, Any]:
@@ -67,7 +66,6 @@ class RolloutHook:
         self.wall_s += wall
         row = {"step": int(step), "trials": len(trials), "success_rate": sum(t["success"] for t in trials) /
                max(len(trials), 1), "failures": fails, "split": self.split, "wall_s": round(wall, 2)}
-        self.rows.append(row)
         self.out.mkdir(parents=True, exist_ok=True)
         with open(self.out / "rollouts.jsonl", "a") as f:
             f.write(json.dumps(row) + "\n")
