@@ -119,15 +119,13 @@ def plot_eigencam_grid(frames: CamFrames, rows: Sequence[tuple[str, np.ndarray, 
                        alpha: float = 0.5) -> Path:
     """PNG grid: first row the raw frames, then one row per policy (label, inputs uint8[N,H,W,3], heat
     float32[N,H,W]) with the heatmap over that policy's input. Written atomically."""
-    import os
-    import tempfile
-
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     from brickcraft.skills.diffusion import overlay_heatmap
+    from brickcraft.viz.figures import save_figure
 
     n = len(frames.raw)
     fig, axes = plt.subplots(1 + len(rows), n, figsize=(2.0 * n, 2.1 * (1 + len(rows))), squeeze=False)
@@ -143,16 +141,4 @@ def plot_eigencam_grid(frames: CamFrames, rows: Sequence[tuple[str, np.ndarray, 
         ax.set_xticks([])
         ax.set_yticks([])
     fig.suptitle(f"EigenCAM of the workspace encoder — {frames.source}", fontsize=9)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".png")
-    os.close(fd)
-    try:
-        fig.savefig(tmp, dpi=110, bbox_inches="tight")
-        os.chmod(tmp, 0o644)  # mkstemp makes 0600 files
-        os.replace(tmp, path)
-    finally:
-        plt.close(fig)
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-    return path
+    return save_figure(fig, path, dpi=110, bbox_inches="tight")

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import os
-import tempfile
 from collections import defaultdict
 from pathlib import Path
 from typing import Sequence
@@ -11,16 +9,9 @@ from typing import Sequence
 import numpy as np
 
 from brickcraft.evaluation.failures import FAILURE_CLASSES
+from brickcraft.viz.figures import save_figure
 
 SKILL_ORDER = ("stack", "stack_offset", "beside")
-
-
-def _atomic_png(fig, path: Path) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".png")
-    os.close(fd)
-    fig.savefig(tmp, dpi=120, bbox_inches="tight")
-    os.chmod(tmp, 0o644)  # mkstemp makes 0600 files
-    os.replace(tmp, path)
 
 
 def _skills(metrics: dict) -> list[str]:
@@ -74,10 +65,7 @@ def plot_skill_bars(metrics: dict, path: Path, title: str = "Single-step success
     ax.set_ylabel("success rate (%)")
     ax.set_title(title)
     ax.legend(loc="upper center", ncol=2, fontsize=8, frameon=False)
-    path = Path(path)
-    _atomic_png(fig, path)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path, dpi=120, bbox_inches="tight")
 
 
 def completion_by_design(episodes: Sequence) -> dict[str, float]:
@@ -139,7 +127,4 @@ def plot_completion_bars(metrics: dict, path: Path, title: str = "Long-horizon c
     ax.set_ylim(0, 110)
     ax.set_ylabel("completion rate (%)")
     ax.set_title(title)
-    path = Path(path)
-    _atomic_png(fig, path)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path, dpi=120, bbox_inches="tight")

@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import math
-import os
-import tempfile
 from pathlib import Path
 from typing import Mapping
 
@@ -16,6 +14,7 @@ from matplotlib.patches import Polygon  # noqa: E402
 
 from brickcraft.bricks.colors import rgb  # noqa: E402
 from brickcraft.bricks.model import Brick, Structure  # noqa: E402
+from brickcraft.viz.figures import save_figure  # noqa: E402
 
 _OX, _OY = 0.45 * math.cos(math.radians(35)), 0.45 * math.sin(math.radians(35))
 
@@ -77,17 +76,7 @@ def _frame(ax, structure: Structure) -> None:
 
 
 def _save(fig, path: Path) -> Path:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=str(path.parent))
-    os.close(fd)
-    try:
-        fig.savefig(tmp, dpi=110, bbox_inches="tight")
-        os.replace(tmp, path)
-    finally:
-        plt.close(fig)
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-    return path
+    return save_figure(fig, path, dpi=110, bbox_inches="tight")
 
 
 def save_step_picture(plan, step_index: int, path: str | Path) -> Path:

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import json
 import logging
-import os
 import time
 from pathlib import Path
 from typing import Any
@@ -92,21 +91,14 @@ class RolloutHook:
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
 
+        from brickcraft.viz.figures import save_figure
+
         rows = self.history()
-        path = self.out / "rollouts.png"
-        tmp = path.with_name(".rollouts.tmp.png")
         fig, ax = plt.subplots(figsize=(5, 3))
-        try:
-            ax.plot([r["step"] for r in rows], [100 * r["success_rate"] for r in rows], "o-")
-            ax.set_xlabel("training step")
-            ax.set_ylabel(f"success, % ({self.trials} {self.split} trials)")
-            ax.set_ylim(-5, 105)
-            ax.grid(alpha=0.3)
-            fig.tight_layout()
-            fig.savefig(tmp, dpi=100)
-            os.replace(tmp, path)
-        finally:
-            plt.close(fig)
-            if tmp.exists():
-                tmp.unlink()
-        return path
+        ax.plot([r["step"] for r in rows], [100 * r["success_rate"] for r in rows], "o-")
+        ax.set_xlabel("training step")
+        ax.set_ylabel(f"success, % ({self.trials} {self.split} trials)")
+        ax.set_ylim(-5, 105)
+        ax.grid(alpha=0.3)
+        fig.tight_layout()
+        return save_figure(fig, self.out / "rollouts.png", dpi=100)

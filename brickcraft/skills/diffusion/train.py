@@ -8,8 +8,6 @@ from __future__ import annotations
 
 import logging
 import math
-import os
-import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -22,6 +20,7 @@ from .checkpoint import CheckpointConfigMismatch, read_checkpoint
 from .config import config_diff, config_from_dict, config_to_dict
 from .dataset import EpisodeDataset, SequenceSampler
 from .policy import DiffusionPolicy
+from brickcraft.viz.figures import save_figure
 
 log = logging.getLogger(__name__)
 
@@ -102,16 +101,7 @@ def save_loss_curve(losses: list[float], path: Path, title: str = "diffusion pol
     ax.set_title(title)
     ax.legend()
     fig.tight_layout()
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=".png", dir=path.parent)
-    os.close(fd)
-    try:
-        fig.savefig(tmp)
-        os.replace(tmp, path)
-    finally:
-        plt.close(fig)
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-    return path
+    return save_figure(fig, path)
 
 
 def _step_generators(seed: int, step: int) -> tuple[np.random.Generator, torch.Generator]:
