@@ -1,6 +1,14 @@
-"""Brick colour names, their LDraw colour codes and RGB values (0..1) for pictures."""
+"""Brick colour names, their LDraw colour codes and RGB values (0..1) for pictures.
+
+The mapping to LDraw codes: a name of :data:`COLORS` is its code; any other LDraw code ``N`` (``0 <= N <=
+0x2FFFFFF``, direct colours ``0x2RRGGBB`` included) is the name ``ldraw_N`` (decimal, no leading zeros), drawn
+grey; codes 16 and 24 (main / edge colour) at the top of a file mean the brick type's default colour. Any other
+colour (a negative or fractional code, a name outside this vocabulary) is an error when a design loads.
+"""
 
 from __future__ import annotations
+
+import difflib
 
 # name: (LDraw code, (r, g, b))
 COLORS: dict[str, tuple[int, tuple[float, float, float]]] = {
@@ -26,6 +34,34 @@ COLORS: dict[str, tuple[int, tuple[float, float, float]]] = {
 }
 
 _BY_CODE = {code: name for name, (code, _) in COLORS.items()}
+
+
+# the largest LDraw code accepted: direct colours are 0x2RRGGBB
+MAX_LDRAW_CODE = 0x2FFFFFF
+# LDraw's "main colour" and "edge colour": inherited from the parent, never a colour of their own
+INHERITED_CODES = (16, 24)
+
+
+def check_color(name: str) -> str | None:
+    """Why ``name`` is not a colour of the vocabulary above, or None when it is."""
+    if name in COLORS:
+        return None
+    if len(name) > 60:
+        return f"unknown colour {name[:57]!r}... (known: {', '.join(COLORS)}, or ldraw_<code>)"
+    if name.startswith("ldraw_"):
+        digits = name[6:]
+        if not (digits.isascii() and digits.isdigit()) or (len(digits) > 1 and digits[0] == "0") \
+                or len(digits) > 9:
+            return f"colour {name!r}: write ldraw_<code> with a decimal LDraw code"
+        code = int(digits)
+        if code in _BY_CODE:
+            return f"colour {name!r} is LDraw code {code}: write {_BY_CODE[code]!r}"
+        if code in INHERITED_CODES or code > MAX_LDRAW_CODE:
+            return f"colour {name!r}: {code} is not a brick colour code (0..{MAX_LDRAW_CODE:#x}, not 16 or 24)"
+        return None
+    near = difflib.get_close_matches(name, list(COLORS), n=3)
+    hint = f"; did you mean {', '.join(near)}?" if near else ""
+    return f"unknown colour {name!r}{hint} (known: {', '.join(COLORS)}, or ldraw_<code>)"
 
 
 def ldraw_code(name: str) -> int:

@@ -74,19 +74,23 @@ def overlapping_pairs(bricks: Sequence[Brick]) -> list[tuple[str, str]]:
 def grounded_ids(bricks: Iterable[Brick]) -> set[str]:
     """Ids of bricks connected to the baseplate (layer 0) through stud contacts."""
     bricks = list(bricks)
-    by_layer: dict[int, list[Brick]] = {}
+    # index every occupied cell so that a brick finds the bricks above and below it through its own cells:
+    # linear in the number of cells, where comparing each brick with its whole neighbouring layer was quadratic
+    owners: dict[tuple[int, int, int], list[Brick]] = {}
     for b in bricks:
-        by_layer.setdefault(b.pos[2], []).append(b)
-    reached = {b.id for b in by_layer.get(0, [])}
-    frontier = [b for b in by_layer.get(0, [])]
+        for c in b.cells:
+            owners.setdefault(c, []).append(b)
+    frontier = [b for b in bricks if b.pos[2] == 0]
+    reached = {b.id for b in frontier}
     while frontier:
         nxt: list[Brick] = []
         for b in frontier:
-            for z in (b.pos[2] - 1, b.pos[2] + 1):
-                for o in by_layer.get(z, []):
-                    if o.id not in reached and interlocked(b, o):
-                        reached.add(o.id)
-                        nxt.append(o)
+            for x, y, z in b.cells:
+                for dz in (-1, 1):
+                    for o in owners.get((x, y, z + dz), ()):
+                        if o.id not in reached and same_family(b, o):
+                            reached.add(o.id)
+                            nxt.append(o)
         frontier = nxt
     return reached
 

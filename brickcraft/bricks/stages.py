@@ -7,8 +7,15 @@ from pathlib import Path
 from typing import Any
 
 from brickcraft.bricks.io import load_design
-from brickcraft.bricks.model import Structure
+from brickcraft.bricks.library import BrickType
+from brickcraft.bricks.model import Brick, Structure
+from brickcraft.bricks.tau import SkillSet, Tau
+from brickcraft.engine.codec import register_dataclass, register_dataclasses
 from brickcraft.engine.stage import Stage, register
+
+# Cache codecs of the bricks artifacts (stable names; the derived brick index is rebuilt by Structure itself).
+register_dataclasses("bricks", BrickType, Brick, Tau, SkillSet)
+register_dataclass("bricks.Structure", Structure, exclude=("_index",))
 
 _REPO_ROOT = Path(__file__).resolve().parents[2]
 
@@ -30,6 +37,12 @@ class DesignLoad(Stage):
     seeded = False
     cacheable = False  # reads a file: always re-read so edits are seen; downstream caches key on its value
     outputs = {"structure": Structure}
+    input_files = {"path": "file"}
+
+    @classmethod
+    def resolve_input(cls, key: str, value: str) -> Path:
+        """As given when it exists, else relative to the repository root (as the stage itself looks)."""
+        return resolve_design_path(value)
 
     @dataclass
     class Config:
