@@ -105,6 +105,11 @@ class RunContext:
         return self._scope.cycle
 
     @property
+    def folder(self) -> Path:
+        """This node's folder (as :attr:`run_dir`) without creating it (the engine's cache uses it)."""
+        return self._scope.run_dir / self._name
+
+    @property
     def run_dir(self) -> Path:
         d = self._scope.run_dir / self._name
         if self._dir_made != d:

@@ -20,15 +20,18 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from brickcraft.engine.cache import Cache, cache_key
+from brickcraft.atomic import sweep_stale
+from brickcraft.engine.cache import Cache, cache_key, changed_files, snapshot
+from brickcraft.engine.codec import CodecError
 from brickcraft.engine.context import RunContext, Scope, progress
 from brickcraft.engine.digest import UndigestableError
-from brickcraft.engine.errors import RecipeInvalid, StageFailed
+from brickcraft.engine.errors import RecipeInvalid, StageFailed, is_bad_input
 from brickcraft.engine.executors import get_executor
 from brickcraft.engine.pipeline import LoopNode, MapNode, Name, Pipeline, Ref, StageNode
 from brickcraft.engine.validate import topo_order
 
 log = logging.getLogger("brickcraft.engine")
+_UNENCODABLE_LOGGED: set[str] = set()
 
 
 def derive_seed(seed: int, index: int) -> int:
@@ -167,7 +170,8 @@ class _StageStep:
         except StageFailed:
             raise
         except Exception as exc:
-            raise StageFailed(self.path, f"{type(exc).__name__}: {exc}", traceback.format_exc()) from exc
+            raise StageFailed(self.path, f"{type(exc).__name__}: {exc}", traceback.format_exc(),
+                              bad_input=is_bad_input(exc)) from exc
         if type(out) is not dict or not out.keys() >= self.out_ports:
             got = sorted(out) if isinstance(out, dict) else type(out).__name__
             raise StageFailed(self.path, f"stage '{self.cls.name}' must return a dict with outputs "
@@ -183,6 +187,15 @@ class _StageStep:
         i = self.ctx.index
         return self.path if i is None else f"{self.path} [item {i}]"
 
+    def _count(self, status: str) -> None:
+        if status == "hit":
+            self.stats.hits += 1
+        elif status == "miss":
+            self.stats.misses += 1
+        else:
+            self.stats.uncacheable += 1
+        self.slot[2] = _merge_status(self.slot[2], status)
+
     def _cached(self, kw: dict[str, Any]) -> dict[str, Any]:
         cfg = self.stage.config
         try:
@@ -191,29 +204,56 @@ class _StageStep:
                             seed=self.ctx.seed if self.cls.seeded else None, salt=salt)
         except UndigestableError as exc:
             log.info("not cacheable: %s (%s)", self._label(), exc)
-            self.stats.uncacheable += 1
-            self.slot[2] = _merge_status(self.slot[2], "uncacheable")
+            self._count("uncacheable")
             return self._run(kw)
         assert self.cache is not None
+        folder = self.ctx.folder
         if not self.force:
-            entry = self.cache.get(key)
-            if entry is not None and entry.get("outputs", {}).keys() >= self.out_ports:
-                log.info("cache hit: %s", self._label())
-                self.stats.hits += 1
-                self.slot[2] = _merge_status(self.slot[2], "hit")
-                if entry.get("metrics"):
-                    self.ctx.add_metrics(entry["metrics"])
-                return entry["outputs"]
+            entry = self.cache.load(key)
+            value = entry.value if entry is not None else None
+            if isinstance(value, dict) and isinstance(value.get("outputs"), dict) \
+                    and value["outputs"].keys() >= self.out_ports:
+                try:
+                    self.cache.materialize(entry, folder)  # type: ignore[arg-type]
+                except OSError as exc:
+                    log.warning("cache hit for %s but its files could not be placed in %s (%s); recomputing",
+                                self._label(), folder, exc)
+                else:
+                    log.info("cache hit: %s", self._label())
+                    self._count("hit")
+                    if value.get("metrics"):
+                        self.ctx.add_metrics(value["metrics"])
+                    return value["outputs"]
         log.info("cache miss: %s%s", self._label(), " (cache=false)" if self.force else "")
-        self.stats.misses += 1
-        self.slot[2] = _merge_status(self.slot[2], "miss")
+        before = snapshot(folder)
         self.ctx._capture = captured = {}
         try:
             out = self._run(kw)
         finally:
             self.ctx._capture = None
-        self.cache.put(key, {"outputs": out, "metrics": captured})
+        self._count(self._store(key, out, captured, folder, before))
         return out
+
+    def _store(self, key: str, out: dict[str, Any], metrics: dict[str, Any], folder: Path,
+               before: Mapping[str, Any]) -> str:
+        """Write the cache entry of a finished call; returns its status (``miss`` or ``uncacheable``).
+
+        A failed write (disk full, read-only folder) only warns: the run's result does not depend on it.
+        """
+        assert self.cache is not None
+        try:
+            self.cache.put(key, {"outputs": out, "metrics": metrics}, folder, changed_files(folder, before),
+                           had_folder=folder.is_dir())
+        except CodecError as exc:
+            what = f"{self.cls.name}: {exc}"
+            if what not in _UNENCODABLE_LOGGED:  # once per stage and reason, not once per map item
+                _UNENCODABLE_LOGGED.add(what)
+                log.info("not cacheable: %s (outputs: %s)", self._label(), exc)
+            return "uncacheable"
+        except Exception as exc:
+            log.warning("cache write failed for %s (%s: %s); the run goes on without this entry",
+                        self._label(), type(exc).__name__, exc)
+        return "miss"
 
 
 class Compiled:
@@ -284,9 +324,10 @@ class BodyWorker:
         try:
             values = self.compiled.run(scope_vals)
         except StageFailed as exc:
-            return ("error", exc.node, exc.reason, exc.details or traceback.format_exc())
+            return ("error", exc.node, exc.reason, exc.details or traceback.format_exc(), exc.bad_input)
         except Exception as exc:  # engine bug or a broken pickle: report with the item index
-            return ("error", self.p.path, f"{type(exc).__name__}: {exc}", traceback.format_exc())
+            return ("error", self.p.path, f"{type(exc).__name__}: {exc}", traceback.format_exc(),
+                    is_bad_input(exc))
         outs = {k: values[r.node][r.port] for k, r in self.p.out.items()}
         return ("ok", outs, sc.metrics, self.stats.take())
 
@@ -344,7 +385,7 @@ class _MapStep:
         metrics = []
         for i, r in enumerate(results):
             if r[0] == "error":
-                raise StageFailed(r[1], f"{r[2]} (map '{self.path}' item {i})", r[3])
+                raise StageFailed(r[1], f"{r[2]} (map '{self.path}' item {i})", r[3], bad_input=r[4])
             _, o, m, snap = r
             for k in outs:
                 outs[k].append(o[k])
@@ -405,7 +446,9 @@ def run_pipeline(p: Pipeline, seed: int = 0, run_dir: str | Path | None = None,
         run_dir: the run folder (default: a new temporary folder).
         inputs: bare names visible to top-level nodes.
         cache: False recomputes every node (results are still stored).
-        cache_dir: where cached outputs live; None disables caching.
+        cache_dir: where cached outputs live; None disables caching. Any folder is safe, also one shipped with
+            a recipe: entries are decoded without pickle, through registered codecs only (see
+            :mod:`brickcraft.engine.cache`).
         executor / workers: defaults for map nodes that do not set their own.
         log_file: also given to map workers so their log records reach the run log.
     """
@@ -415,13 +458,20 @@ def run_pipeline(p: Pipeline, seed: int = 0, run_dir: str | Path | None = None,
         raise RecipeInvalid(errors, source)
     rd = Path(run_dir) if run_dir is not None else Path(tempfile.mkdtemp(prefix="brickcraft-run-"))
     rd.mkdir(parents=True, exist_ok=True)
+    # a run folder used again (hydra.run.dir) may hold hidden temporaries of a killed earlier run
+    for stale in sweep_stale(rd, recursive=True):
+        log.info("removed a temporary file of a stopped run: %s", stale)
     opts = Options(cache_dir=Path(cache_dir) if cache_dir is not None else None, cache=cache, executor=executor,
                    workers=workers, log_file=Path(log_file) if log_file else None)
     stats = Stats()
     scope = Scope(seed=int(seed), run_dir=rd)
     t0 = time.perf_counter()
     compiled = Compiled(p, scope, "", opts, stats, in_loop=False)
-    values = compiled.run(inputs)
+    try:
+        values = compiled.run(inputs)
+    finally:
+        # a worker process killed during the run (or a stage's own child) may have left hidden temporaries
+        sweep_stale(rd, recursive=True)
     wall = time.perf_counter() - t0
     metrics = dict(scope.metrics)
     metrics["cache/hits"] = stats.hits

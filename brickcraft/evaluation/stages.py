@@ -159,6 +159,14 @@ class PolicySpecStage(Stage):
     outputs = {"spec": PolicySpec, "label": str}
     cacheable = False
     Config = PolicySpecConfig
+    input_files = {"policy.checkpoint": "file", "policy.segmenter_checkpoint": "file"}
+
+    @classmethod
+    def resolve_input(cls, key: str, value: str) -> _Path:
+        """As given when it exists, else relative to the repository root (as the policy stages look)."""
+        from brickcraft.skills.learned import resolve_repo_path
+
+        return resolve_repo_path(value)
 
     def run(self, ctx):
         spec = resolve_policy_spec(self.config.policy, self.config.overlay)
@@ -226,6 +234,14 @@ class EigenCAMStage(Stage):
     inputs = {}
     outputs = {"figure": str}
     cacheable = False
+    input_files = {"brickcraft": "file", "gi_dp": "file", "others": "file", "store": "dir", "cases_dir": "dir"}
+
+    @classmethod
+    def resolve_input(cls, key: str, value: str) -> _Path:
+        """Checkpoints as given or under the repository root; the store and cases folder as given."""
+        from brickcraft.skills.learned import resolve_repo_path
+
+        return _Path(value) if key in ("store", "cases_dir") else resolve_repo_path(value)
 
     @_dc.dataclass
     class Config:
@@ -263,8 +279,7 @@ class EigenCAMStage(Stage):
         return scripted_frames(job, c.frames, overlay)
 
     def run(self, ctx):
-        import numpy as np
-
+        from brickcraft.atomic import atomic_savez
         from brickcraft.evaluation.eigencam import eigencam_maps, plot_eigencam_grid, policy_inputs
         from brickcraft.skills.diffusion import load_checkpoint
         from brickcraft.skills.learned import resolve_repo_path
@@ -290,14 +305,7 @@ class EigenCAMStage(Stage):
             arrays[f"heat_{label}"] = heat
         run_dir = _Path(getattr(ctx, "run_dir", "."))
         fig = plot_eigencam_grid(frames, rows, run_dir / "eigencam.png")
-        fd, tmp = _tempfile.mkstemp(dir=run_dir, suffix=".npz")
-        import os
-
-        os.close(fd)
-        with open(tmp, "wb") as fh:  # a file object: savez would append .npz to a name
-            np.savez_compressed(fh, **arrays)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, run_dir / "eigencam.npz")
+        atomic_savez(run_dir / "eigencam.npz", **arrays)
         log = getattr(ctx, "log", None)
         if log is not None:
             log.info("EigenCAM of %s on %d frames (%s): %s", ", ".join(ckpts), len(frames.raw), frames.source, fig)

@@ -16,11 +16,11 @@ import argparse
 import json
 import os
 import re
-import tempfile
 from typing import Callable
 
 import numpy as np
 
+from brickcraft.atomic import atomic_write_text
 from brickcraft.bricks.model import Brick
 from brickcraft.perception.alignment import AlignConfig, align_reference, clean_mask
 from brickcraft.perception.render import ReferenceRenderer
@@ -211,12 +211,7 @@ def eval_verification(segmenter: str, n: int = 200, seed: int = 7, cfg: VerifyCo
 
 
 def _write_json(path: str, obj: dict) -> None:
-    d = os.path.dirname(os.path.abspath(path))
-    os.makedirs(d, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=d, suffix=".tmp")
-    with os.fdopen(fd, "w") as f:
-        json.dump(obj, f, indent=2)
-    os.replace(tmp, path)
+    atomic_write_text(path, json.dumps(obj, indent=2))
 
 
 def main(argv: list[str] | None = None) -> None:

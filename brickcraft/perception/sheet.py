@@ -7,12 +7,12 @@ The manual a person could follow too: ``step_sheet(...)`` returns one uint8[H, 4
 from __future__ import annotations
 
 import os
-import tempfile
 from pathlib import Path
 
 import cv2
 import numpy as np
 
+from brickcraft.atomic import atomic_write_bytes
 from brickcraft.perception.types import Grounding, SituatedManual, VisualReference
 
 
@@ -42,14 +42,9 @@ def step_sheet(ref: VisualReference, observed_rgb: np.ndarray, grounding: Ground
 
 
 def save_png(path: str | os.PathLike, rgb: np.ndarray) -> Path:
-    """Write an RGB image as PNG atomically (temp name, then rename)."""
+    """Write an RGB image as PNG atomically (hidden temporary, then rename; the usual permissions)."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     ok, buf = cv2.imencode(".png", cv2.cvtColor(np.ascontiguousarray(rgb), cv2.COLOR_RGB2BGR))
     if not ok:
         raise ValueError(f"could not encode PNG for {path}")
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".png.tmp")
-    with os.fdopen(fd, "wb") as f:
-        f.write(buf.tobytes())
-    os.replace(tmp, path)
-    return path
+    return atomic_write_bytes(path, buf.tobytes(), fsync=False)

@@ -5,10 +5,11 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field, fields
 from typing import Any
 
+from brickcraft.engine.codec import register_dataclasses
 from brickcraft.engine.stage import Stage, register
 from brickcraft.perception.alignment import AlignConfig, align_reference
 from brickcraft.perception.overlay import overlay_bbox, overlay_dim, overlay_none
-from brickcraft.perception.pipeline import PerceptionConfig, perception_config
+from brickcraft.perception.pipeline import OPTIONS, PerceptionConfig, perception_config
 from brickcraft.perception.render import ReferenceRenderer, RenderConfig
 from brickcraft.perception.segmentation import ColorConfig, segment_color, segment_oracle
 from brickcraft.perception.tracking import SAM2_DEFAULT_MODEL_CFG, TrackConfig, make_tracker, sam2_unavailable
@@ -17,6 +18,12 @@ from brickcraft.perception.types import Condition, EntityMasks, Grounding, Situa
 from brickcraft.perception.verification import VerifyConfig, check_oracle, check_postcondition, check_precondition
 from brickcraft.reasoning.plan import PlanStep
 from brickcraft.sim.camera import CameraModel, Frame
+
+
+# Cache codecs of the perception artifacts and of the perception config with every group's options.
+register_dataclasses("perception", VisualReference, EntityMasks, Grounding, SituatedManual, Condition,
+                     PerceptionConfig, RenderConfig, AlignConfig,
+                     *sorted({c for group in OPTIONS.values() for c in group.values()}, key=lambda c: c.__name__))
 
 
 def _log(ctx: Any):
@@ -102,6 +109,7 @@ class UNetSegmentationStage(Stage):
     inputs = {"frame": Frame}
     outputs = {"masks": EntityMasks}
     Config = UNetStageConfig
+    input_files = {"checkpoint": "file"}
 
     def run(self, ctx: Any, frame: Frame) -> dict[str, Any]:
         from brickcraft.perception.segmentation import fill_structure_holes
@@ -117,6 +125,7 @@ class TrainUNetStage(Stage):
     version = "1"
     cacheable = False
     outputs = {"checkpoint": str, "metrics": dict}
+    input_files = {"init": "file"}  # not 'out': the checkpoint written
 
     Config = TrainConfig
 
@@ -187,6 +196,7 @@ class _TrackStage(Stage):
     optional_inputs = frozenset({"state", "masks", "ids"})
     outputs = {"masks": EntityMasks, "state": Any}
     Config = TrackStageConfig
+    input_files = {"checkpoint": "file"}  # the U-Net weights of the re-segmentation
     kind = ""
 
     def run(self, ctx: Any, frame: Frame, grounding: Grounding, state: Any = None, masks: EntityMasks | None = None,
@@ -249,6 +259,7 @@ class TrackSam2Stage(_TrackStage):
     """Mask tracking: sam2 (optional; needs the sam2 package and local weights)."""
 
     Config = Sam2TrackStageConfig
+    input_files = {"segmenter_checkpoint": "file"}  # the SAM 2 weights are checked by the config itself
     kind = "sam2"
 
     def run(self, ctx: Any, frame: Frame, grounding: Grounding, state: Any = None, masks: EntityMasks | None = None,
@@ -495,6 +506,8 @@ class PerceptionPipelineStage(Stage):
     seeded = False
     outputs = {"perception": PerceptionConfig}
     Config = PipelineStageConfig
+    # U-Net weights named in the selected options ('unet_checkpoint' is checked by the config itself)
+    input_files = {"segmentation.checkpoint": "file", "tracking.checkpoint": "file"}
 
     def run(self, ctx: Any) -> dict[str, Any]:
         log = _log(ctx)

@@ -3,18 +3,25 @@
 from __future__ import annotations
 
 import dataclasses
+import os
 import time
 from dataclasses import dataclass, field
 from typing import Any, Optional
 
-from brickcraft.bricks.io import atomic_write_text, export_ldraw
+import brickcraft.bricks.stages  # noqa: F401  (registers the codecs of bricks and structures)
+from brickcraft.atomic import FILE_MODE, atomic_write_text
+from brickcraft.bricks.io import export_ldraw
 from brickcraft.bricks.model import Structure
+from brickcraft.engine.codec import register_dataclasses
 from brickcraft.engine.stage import Stage, register
 from brickcraft.reasoning.config import PlannerConfig
-from brickcraft.reasoning.plan import AssemblyPlan
+from brickcraft.reasoning.plan import AssemblyPlan, PlanStep
 from brickcraft.reasoning.planner import plan_assembly
 
 _PLANNER_FIELDS = {f.name for f in dataclasses.fields(PlannerConfig)}
+
+# Cache codecs of the plan (its bricks and structures: brickcraft.bricks.stages, imported above).
+register_dataclasses("reasoning", AssemblyPlan, PlanStep)
 
 
 @dataclass
@@ -75,6 +82,7 @@ class DfsPlanner(Stage):
         if self.config.write_files and run_dir is not None:
             atomic_write_text(run_dir / "plan.json", plan.dumps() + "\n")
             export_ldraw(plan, run_dir / "manual.ldr")
+            os.chmod(run_dir / "manual.ldr", FILE_MODE)  # export_ldraw's writer may keep mkstemp's 0600
             if self.config.pictures:
                 from brickcraft.reasoning.plan_cli import write_outputs
 
@@ -101,15 +109,20 @@ class PlannerBench(Stage):
         stability_sizes: list = field(default_factory=lambda: [10, 20, 50, 100, 200])
         repeats: int = 3
         seed: int = 0
+        plan_cli_repeats: int = 7  # rounds of the `brickcraft plan` command timing (0: skip it)
 
     def run(self, ctx: Any) -> dict[str, Any]:
-        from brickcraft.reasoning.bench import run_benchmark
+        from brickcraft.reasoning.bench import plan_cli_benchmark, run_benchmark
 
         c = self.config
         prog = getattr(ctx, "progress", None)
+        wrap = (lambda it, desc="": prog(it, desc=desc)) if prog else None
         md, metrics = run_benchmark([int(v) for v in c.sizes], [int(v) for v in c.stability_sizes],
-                                    int(c.repeats), int(c.seed),
-                                    progress=(lambda it, desc="": prog(it, desc=desc)) if prog else None)
+                                    int(c.repeats), int(c.seed), progress=wrap)
+        if int(c.plan_cli_repeats) > 0:
+            md_cli, m_cli = plan_cli_benchmark(int(c.plan_cli_repeats), progress=wrap)
+            md += "\n" + md_cli
+            metrics.update(m_cli)
         run_dir = getattr(ctx, "run_dir", None)
         if run_dir is not None:
             atomic_write_text(run_dir / "bench_planner.md", md)

@@ -17,12 +17,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import time
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import replace
 from statistics import median
 
+from brickcraft.atomic import atomic_write_text
 from brickcraft.sim.world import WorldConfig
 
 VARIANTS = ("full", "low")
@@ -153,10 +153,7 @@ def main(argv: list[str] | None = None) -> int:
     print(json.dumps(res, indent=2))
     print(table(res))
     if a.json:
-        tmp = a.json + ".tmp"
-        with open(tmp, "w") as f:
-            json.dump(res, f, indent=2)
-        os.replace(tmp, a.json)
+        atomic_write_text(a.json, json.dumps(res, indent=2))
     return 0
 
 

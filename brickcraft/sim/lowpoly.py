@@ -12,11 +12,11 @@ from __future__ import annotations
 
 import hashlib
 import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
+from brickcraft.atomic import atomic_write_text
 LOWPOLY_VERSION = "3"
 #: Keep about this fraction of each material group's triangles, at least ``MIN_FACES`` (smaller groups whole).
 KEEP_FRACTION = 0.08
@@ -90,10 +90,7 @@ def _write_obj(path: Path, vertices: np.ndarray, faces: np.ndarray) -> None:
     """Write one triangle mesh as an OBJ file, atomically."""
     lines = [f"v {x:.6f} {y:.6f} {z:.6f}" for x, y, z in vertices]
     lines += [f"f {a + 1} {b + 1} {c + 1}" for a, b, c in faces]
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
-    with os.fdopen(fd, "w") as fh:
-        fh.write("\n".join(lines) + "\n")
-    os.replace(tmp, path)
+    atomic_write_text(path, "\n".join(lines) + "\n")
 
 
 def lowpoly_meshes(src: str, keep: float = KEEP_FRACTION) -> list[tuple[str, tuple[float, float, float, float]]]:

@@ -11,11 +11,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
+from brickcraft.atomic import atomic_write_text
 from brickcraft.evaluation.completion import skill_trial_metrics
 from brickcraft.sim.world import WorldConfig
 
@@ -30,10 +30,7 @@ def _map(fn, jobs, workers: int):
 def _write(path: str | None, obj) -> None:
     if not path:
         return
-    tmp = path + ".tmp"
-    with open(tmp, "w") as f:
-        json.dump(obj, f, indent=2, default=str)
-    os.replace(tmp, path)
+    atomic_write_text(path, json.dumps(obj, indent=2, default=str))
 
 
 def episodes(designs: list[str], seeds: int, workers: int, out: str | None, robot: str = "panda_long") -> dict:

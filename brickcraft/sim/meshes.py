@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from brickcraft.atomic import atomic_save
 from brickcraft.bricks.library import BrickType
 from brickcraft.sim.geometry import PLATE_STUDS, PLATE_THICKNESS_M, STUD_DIAMETER_M, STUD_HEIGHT_M
 
@@ -67,10 +68,7 @@ def _cached(name: str, build) -> str:
     path = cache_dir() / name
     if not path.exists():
         mesh = build()
-        fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".obj")
-        os.close(fd)
-        mesh.export(tmp, file_type="obj")
-        os.replace(tmp, path)
+        atomic_save(path, lambda tmp: mesh.export(tmp, file_type="obj"))
     return str(path)
 
 

@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
+
+from brickcraft.atomic import atomic_write_bytes
 
 
 class EpisodeRecorder:
@@ -88,6 +89,7 @@ class EpisodeRecorder:
             self._strip = []
             big = cv2.resize(rgb, (rgb.shape[1] * 3, rgb.shape[0] * 3), interpolation=cv2.INTER_NEAREST)
             path = self.steps_dir / f"step_{step.step_id:02d}.png"
-            tmp = path.with_name(path.stem + f".tmp{os.getpid()}.png")
-            cv2.imwrite(str(tmp), np.ascontiguousarray(big[:, :, ::-1]))
-            os.replace(tmp, path)
+            ok, buf = cv2.imencode(".png", np.ascontiguousarray(big[:, :, ::-1]))
+            if not ok:
+                raise ValueError(f"could not encode the step picture {path}")
+            atomic_write_bytes(path, buf.tobytes(), fsync=False)  # hidden temporary, then rename

@@ -13,6 +13,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from brickcraft.atomic import atomic_save
 
 @dataclass(frozen=True)
 class RobotSpec:
@@ -85,7 +86,6 @@ def long_finger_urdf(extension_m: float, pad_offset_m: float, lowpoly: bool = Fa
     once to the mesh cache folder, atomically; mesh paths made absolute."""
     import copy
     import os
-    import tempfile
     import xml.etree.ElementTree as ET
 
     import pybullet_data
@@ -134,10 +134,7 @@ def long_finger_urdf(extension_m: float, pad_offset_m: float, lowpoly: bool = Fa
     for joint in root.iter("joint"):
         if joint.get("name") == "panda_grasptarget_hand" and extension_m > 0:
             joint.find("origin").set("xyz", f"0 0 {0.105 + extension_m:.4f}")
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".urdf")
-    os.close(fd)
-    ET.ElementTree(root).write(tmp)
-    os.replace(tmp, path)
+    atomic_save(path, lambda tmp: ET.ElementTree(root).write(tmp))
     return str(path)
 
 

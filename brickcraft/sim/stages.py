@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 from brickcraft.engine.stage import Stage, register
@@ -113,6 +114,12 @@ class ExecutePlanStage(Stage):
         return {"episode": ep}
 
 
+def _design_path(path: str) -> Path:
+    from brickcraft.bricks.stages import resolve_design_path
+
+    return resolve_design_path(path)
+
+
 def _case_files(cases_dir: str) -> list:
     from brickcraft.bricks.stages import resolve_design_path
 
@@ -156,6 +163,12 @@ class SkillCasesStage(Stage):
     optional_inputs = frozenset({"cases"})
     outputs = {"specs": list}
     cacheable = False
+    input_files = {"cases_dir": "dir"}
+
+    @classmethod
+    def resolve_input(cls, key: str, value: str) -> Path:
+        """As given when it exists, else relative to the repository root (as the stage itself looks)."""
+        return _design_path(value)
 
     @dataclass
     class Config(SimConfig):
@@ -205,6 +218,12 @@ class EpisodeCasesStage(Stage):
     inputs = {}
     outputs = {"specs": list}
     cacheable = False
+    input_files = {"designs": "file"}
+
+    @classmethod
+    def resolve_input(cls, key: str, value: str) -> Path:
+        """As given when it exists, else relative to the repository root (as the stage itself looks)."""
+        return _design_path(value)
 
     @dataclass
     class Config(SimConfig):
@@ -283,6 +302,7 @@ class BenchSimStage(Stage):
     inputs = {}
     outputs = {"results": dict}
     cacheable = False
+    input_files = {"design": "file"}  # read as given (relative to the working directory)
 
     @dataclass
     class Config:

@@ -1,16 +1,22 @@
 """Run recordings: rerun `.rrd` files with cameras, bricks in 3D, plan steps, actions and wrist force.
 
 Each Recorder owns its own RecordingStream, so several recordings (or process-pool workers) never share
-global rerun state.
+global rerun state. The stream is written to a hidden temporary beside the final file (see
+:mod:`brickcraft.atomic`) and moved into place by :meth:`Recorder.close`: a reader never sees a truncated
+``run.rrd``, a recording left by an exception in a ``with`` block is removed, and one of a killed process is a
+hidden temporary naming its pid that :func:`brickcraft.atomic.sweep_stale` removes.
 """
 
 from __future__ import annotations
 
+import contextlib
 import os
 from pathlib import Path
 from typing import Iterable, Sequence
 
 import numpy as np
+
+from brickcraft.atomic import FILE_MODE, temp_path
 
 
 class Recorder:
@@ -32,10 +38,15 @@ class Recorder:
 
         self._rr = rr
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        # Write to a temporary name; close() renames, so a killed run never leaves a truncated run.rrd.
-        self._tmp = self.path.with_name(self.path.name + f".tmp{os.getpid()}")
+        # Write to a hidden temporary; close() renames, so a killed run never leaves a truncated run.rrd.
+        self._tmp = temp_path(self.path)
         self._rec = rr.RecordingStream(app_id, recording_id=recording_id)
-        self._rec.save(str(self._tmp))
+        try:
+            self._rec.save(str(self._tmp))
+        except BaseException:
+            self._rec = None
+            self._remove_tmp()
+            raise
 
     @property
     def enabled(self) -> bool:
@@ -85,23 +96,47 @@ class Recorder:
             return
         self._rec.log(entity, self._rr.TextLog(text))
 
-    def close(self) -> None:
-        """Flush and move the recording into place."""
-        if not self._rec:
-            return
-        self._rec.flush()
+    def _disconnect(self) -> None:
+        rec, self._rec = self._rec, None
+        rec.flush()
         try:
-            self._rec.disconnect()
+            rec.disconnect()
         except Exception:  # older SDKs have no disconnect; flush already wrote everything
             pass
-        self._rec = None
-        os.replace(self._tmp, self.path)
+
+    def _remove_tmp(self) -> None:
+        with contextlib.suppress(OSError):
+            os.unlink(self._tmp)
+
+    def close(self) -> None:
+        """Flush and move the recording into place (with the usual file permissions)."""
+        if not self._rec:
+            return
+        try:
+            self._disconnect()
+            os.chmod(self._tmp, FILE_MODE)
+            os.replace(self._tmp, self.path)
+        except BaseException:
+            self._remove_tmp()
+            raise
+
+    def abort(self) -> None:
+        """Stop recording and remove the unfinished file (nothing is left at ``path``)."""
+        if not self._rec:
+            return
+        try:
+            self._disconnect()
+        finally:
+            self._remove_tmp()
 
     def __enter__(self) -> "Recorder":
         return self
 
-    def __exit__(self, *exc: object) -> None:
-        self.close()
+    def __exit__(self, exc_type: object, *exc: object) -> None:
+        if exc_type is None:
+            self.close()
+        else:  # an interrupted recording is not an artifact
+            self.abort()
 
 
 def recorded_entities(path: str | Path) -> set[str]:

@@ -9,6 +9,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from brickcraft.engine import Stage, register
+from brickcraft.engine.codec import register_dataclass
 
 
 @dataclass
@@ -17,6 +18,9 @@ class Blob:
 
     data: np.ndarray
     label: str
+
+
+register_dataclass("enginetest.Blob", Blob)  # a cacheable artifact names its codec
 
 
 class Handle:

@@ -134,7 +134,7 @@ def test_per_node_cache_false_and_undigestable_inputs(tmp_path):
 def test_corrupt_cache_entry_is_not_reused(tmp_path):
     cache = tmp_path / "cache"
     r1 = _cache_pipeline().run(run_dir=tmp_path / "r1", cache_dir=cache)
-    entries = sorted(cache.rglob("*.pkl"))
+    entries = sorted(cache.glob("*/*.entry"))
     assert len(entries) == 2
     for e in entries:  # a torn write: the tail of the file is missing
         e.write_bytes(e.read_bytes()[:-7])
@@ -147,14 +147,15 @@ KILL_SCRIPT = textwrap.dedent("""
     import os, signal, sys
     sys.path.insert(0, sys.argv[1])
     import engine_toy_stages
+    from brickcraft import atomic
     from brickcraft.engine import cache as cache_mod
     from brickcraft.engine import Pipeline, StageNode
 
-    def dying_write(fd, data):
-        os.write(fd, data[: len(data) // 2])
+    def dying_write(path, data, **kw):  # killed after half the entry reached its temporary file
+        atomic.temp_path(path).write_bytes(data[: len(data) // 2])
         os.kill(os.getpid(), signal.SIGKILL)
 
-    cache_mod._write_all = dying_write
+    cache_mod.atomic_write_bytes = dying_write
     Pipeline({"make": StageNode("enginetest.make")}).run(run_dir=sys.argv[2], cache_dir=sys.argv[3])
 """)
 
@@ -167,9 +168,11 @@ def test_artifact_killed_mid_write_is_not_reused(tmp_path):
                            str(cache)], capture_output=True, text=True, timeout=120)
     assert proc.returncode == -9, proc.stderr
     assert _calls(tmp_path / "r1") == 1
-    assert not list(cache.rglob("*.pkl"))  # only a stray temporary file may remain
+    assert not [e for e in cache.rglob("*.entry") if not e.name.startswith(".")]
+    (stray,) = cache.rglob(".*.tmp-*")  # only a hidden temporary naming the dead process remains
     r2 = Pipeline({"make": StageNode("enginetest.make")}).run(run_dir=tmp_path / "r2", cache_dir=cache)
     assert (r2.cache_hits, r2.cache_misses) == (0, 1) and _calls(tmp_path / "r2") == 1
+    assert not stray.exists()  # swept by the next write into that folder
     r3 = Pipeline({"make": StageNode("enginetest.make")}).run(run_dir=tmp_path / "r3", cache_dir=cache)
     assert r3.cache_hits == 1
 

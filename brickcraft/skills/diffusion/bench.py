@@ -11,10 +11,8 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import platform
 import statistics
-import tempfile
 import time
 from dataclasses import dataclass, asdict
 from typing import Any
@@ -22,8 +20,11 @@ from typing import Any
 import numpy as np
 import torch
 
+from brickcraft.atomic import atomic_write_text
+
 from .config import DiffusionPolicyConfig, resnet18_config, small_config
 from .policy import DiffusionPolicy
+from brickcraft.atomic import atomic_write_text
 
 DEFAULT_BATCH = {"small": 64, "resnet18": 8}
 
@@ -152,12 +153,7 @@ def bench_checkpoint_inference(path: str, samples: list[int] | tuple[int, ...] =
 
 
 def _write_json(path: str, data: Any) -> None:
-    directory = os.path.dirname(os.path.abspath(path))
-    os.makedirs(directory, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=directory, suffix=".tmp")
-    with os.fdopen(fd, "w") as f:
-        json.dump(data, f, indent=2)
-    os.replace(tmp, path)
+    atomic_write_text(path, json.dumps(data, indent=2))
 
 
 def main(argv: list[str] | None = None) -> list[BenchResult]:
