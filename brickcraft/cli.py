@@ -1,7 +1,8 @@
 """The ``brickcraft`` command line: run, validate, stages, plan.
 
-Exit codes: 0 success; 1 a run failed (a stage raised); 2 bad input (missing file, malformed YAML, unknown
-override, validation errors). ``--debug`` shows tracebacks instead of one clear error line.
+Exit codes: 0 success; 1 a run failed (a stage raised); 2 bad input (a missing recipe or input file, a file
+that is not UTF-8 or not safe YAML -- duplicate keys, anchors/aliases --, an unknown key or override, a refused
+``_target_`` or Hydra code setting, validation errors). ``--debug`` shows tracebacks instead of one clear line.
 """
 
 from __future__ import annotations
@@ -100,7 +101,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 print(exc.details, file=sys.stderr)
             raise
         print(f"error: {exc}", file=sys.stderr)
-        return 1
+        return 2 if exc.bad_input else 1  # 2: the stage blamed the input (a bad file or setting)
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
@@ -149,17 +150,17 @@ def _validate(args: argparse.Namespace) -> int:
 
 
 def _stages(stages_dir: Path) -> int:
-    import yaml
-
     from brickcraft.engine.ports import type_name
     from brickcraft.engine.stage import registry
+    from brickcraft.safeload import SafeLoadError, load_yaml_file
 
     options: dict[str, list[str]] = {}
     if stages_dir.is_dir():
         for f in sorted(stages_dir.glob("*/*.yaml")):
             try:
-                st = (yaml.safe_load(f.read_text()) or {}).get("_stage_", "?")
-            except Exception:
+                data = load_yaml_file(f)  # the same safe loader as recipes: no aliases, no duplicate keys
+                st = data.get("_stage_", "?") if isinstance(data, dict) else "?"
+            except SafeLoadError:
                 st = "?"
             options.setdefault(str(st), []).append(f"{f.parent.name}={f.stem}")
     reg = registry()

@@ -241,19 +241,19 @@ _MAP_KEYS = {"map", "in", "body", "out"}
 _LOOP_KEYS = {"loop", "in", "carry", "body", "out"}
 
 
-def find_targets(obj: Any, prefix: str = "") -> list[str]:
-    """Key paths of every ``_target_`` key inside ``obj`` (nested dicts and lists)."""
+def find_targets(obj: Any, prefix: str = "", keys: tuple[str, ...] = ("_target_",)) -> list[str]:
+    """Key paths of every ``_target_`` key (or other ``keys``) inside ``obj`` (nested dicts and lists)."""
     found: list[str] = []
     if isinstance(obj, Mapping):
         for k, v in obj.items():
             p = f"{prefix}.{k}" if prefix else str(k)
-            if k == "_target_":
+            if k in keys:
                 found.append(p)
             else:
-                found.extend(find_targets(v, p))
+                found.extend(find_targets(v, p, keys))
     elif isinstance(obj, (list, tuple)):
         for i, v in enumerate(obj):
-            found.extend(find_targets(v, f"{prefix}[{i}]"))
+            found.extend(find_targets(v, f"{prefix}[{i}]", keys))
     return found
 
 

@@ -4,6 +4,15 @@ A recipe is a Hydra primary config (``recipes/NAME.yaml``). Config groups are lo
 folder and in ``stages/`` beside the recipe's parent folder (``recipes/x.yaml`` -> ``../stages``). Top-level keys
 the engine reads: ``name``, ``pipeline`` (the nodes), ``seed`` (0), ``cache`` (true), ``cache_dir``
 (``outputs/.cache``), ``executor`` (serial), ``workers`` (cpu count).
+
+Any other top-level key must be a config group selected in ``defaults:`` or a recipe variable that some
+interpolation uses (``design: ...`` read as ``${design}``); anything else is an error with the nearest names,
+so a typo such as ``cahce: false`` cannot pass unnoticed. Every YAML file Hydra reads for a recipe (the recipe,
+the option files it selects) is first checked by :mod:`brickcraft.safeload`: anchors/aliases and duplicate
+keys are refused. Hydra's launcher, sweeper, callbacks and logging configs are never used by the engine (it
+makes its own run folders and sweeps) and, since each of them can instantiate code, setting them is refused
+like ``_target_``. ``name`` becomes a folder under ``outputs/``, so it must be a plain folder name. These
+checks live in :mod:`brickcraft.engine.recipe_checks`.
 """
 
 from __future__ import annotations
@@ -18,14 +27,16 @@ from typing import Any, Sequence
 
 import yaml
 
-from brickcraft.engine.cache import atomic_write_text
+from brickcraft.atomic import atomic_write_text
 from brickcraft.engine.errors import RecipeInvalid, RecipeLoadError, ValidationError, did_you_mean, listing
 from brickcraft.engine.pipeline import EXECUTORS, REFUSED, Pipeline, find_targets, list_options
+from brickcraft.engine.recipe_checks import (  # HYDRA_CODE, interpolated_roots: re-exported
+    ENGINE_KEYS, HYDRA_CODE, _hydra_code_override, _hydra_errors, _name_error, _safe_config_files,
+    _unknown_top_level, interpolated_roots)
 from brickcraft.engine.runner import RunResult, run_pipeline
+from brickcraft.safeload import SafeLoadError, load_yaml_file
 
 log = logging.getLogger("brickcraft.engine")
-ENGINE_KEYS = ("seed", "cache", "cache_dir", "executor", "workers")
-_RESERVED = {"name", "pipeline", "defaults", *ENGINE_KEYS}
 
 
 @dataclass
@@ -60,21 +71,21 @@ def _engine_override(o: str) -> str:
     return f"++{o}" if key in ENGINE_KEYS else o
 
 
-def _check_file(path: Path) -> None:
+def _check_file(path: Path) -> dict:
+    """The recipe file's raw mapping; one clear error for a missing, non-UTF-8, malformed or unsafe file."""
     if not path.exists():
         raise RecipeLoadError(f"recipe not found: {path}")
     if path.suffix not in (".yaml", ".yml"):
         raise RecipeLoadError(f"recipe must be a .yaml file: {path}")
     try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-        raise RecipeLoadError(f"malformed YAML in {path}{where}: {problem}") from None
+        data = load_yaml_file(path)  # refuses anchors/aliases and duplicate keys (a node given twice)
+    except SafeLoadError as exc:  # not UTF-8, unreadable, or YAML that is malformed or unsafe
+        what = "recipe" if exc.detail.startswith("cannot read") else "malformed YAML in"
+        raise RecipeLoadError(f"{what} {exc}") from None
     if not isinstance(data, dict):
         raise RecipeLoadError(f"recipe {path} must be a YAML mapping (name:, pipeline:, ...), got "
                               f"{type(data).__name__}")
+    return data
 
 
 def compose(path: str | Path, overrides: Sequence[str] = ()) -> Any:
@@ -92,6 +103,9 @@ def compose(path: str | Path, overrides: Sequence[str] = ()) -> Any:
 
     path = Path(path)
     _check_file(path)
+    refused = [e for e in (_hydra_code_override(o) for o in overrides) if e is not None]
+    if refused:
+        raise RecipeInvalid(refused, str(path))
     dirs = option_dirs_for(path)
     extra = list(dirs[1:])
     ovr = [_engine_override(o) for o in overrides]
@@ -100,8 +114,12 @@ def compose(path: str | Path, overrides: Sequence[str] = ()) -> Any:
     GlobalHydra.instance().clear()
     try:
         with initialize_config_dir(config_dir=str(path.resolve().parent), version_base="1.3",
-                                   job_name=path.stem):
+                                   job_name=path.stem), _safe_config_files():
             return hydra_compose(config_name=path.stem, overrides=ovr, return_hydra_config=True)
+    except SafeLoadError as exc:
+        raise RecipeLoadError(f"{path}: malformed YAML in {exc}") from None
+    except yaml.YAMLError as exc:  # what the safe loader let through and OmegaConf still refused
+        raise RecipeLoadError(f"{path}: malformed YAML: {' '.join(str(exc).split())}") from None
     except MissingConfigException as exc:
         raise _missing_option(exc, path, dirs) from None
     except (HydraException, OmegaConfBaseException, ValueError) as exc:
@@ -134,6 +152,12 @@ def _unknown_override_key(exc: Exception, path: Path, overrides: Sequence[str]) 
     valid = sorted(str(k) for k in keys if str(k) != "hydra")
     parent, leaf = ".".join(parts[:i]), part
     where = parent or "the recipe"
+    if leaf in keys:  # the key exists: its new value brings keys the recipe does not have (a mapping)
+        inner = re.search(r"Key '([^']+)' is not in struct", str(exc))
+        new = f" (new key '{inner.group(1)}')" if inner else ""
+        msg = (f"cannot override '{key}' with a value that adds keys{new}; write ++{key}=... to replace it, or "
+               f"+{key}.<new key>=... to add one")
+        return RecipeInvalid([ValidationError("recipe", key, msg)], str(path))
     msg = (f"unknown config key '{leaf}' in {where}{did_you_mean(leaf, valid)}; valid keys: {listing(valid)} "
            f"(use +{key}=... to add a new key)")
     return RecipeInvalid([ValidationError("recipe", key, msg)], str(path))
@@ -154,6 +178,7 @@ def _missing_option(exc: Exception, path: Path, dirs: tuple[Path, ...]) -> Excep
 
 
 def _plain(cfg: Any) -> tuple[dict[str, Any], list[ValidationError]]:
+    """The resolved recipe (``hydra`` left out) and an error for every value that does not resolve."""
     from omegaconf import DictConfig, OmegaConf
     from omegaconf.errors import OmegaConfBaseException
 
@@ -167,9 +192,54 @@ def _plain(cfg: Any) -> tuple[dict[str, Any], list[ValidationError]]:
         try:
             node = cfg[k]
             out[k] = OmegaConf.to_container(node, resolve=True) if OmegaConf.is_config(node) else node
-        except OmegaConfBaseException as exc:
-            errors.append(ValidationError("recipe", str(k), f"cannot resolve: {str(exc).splitlines()[0]}"))
+        except OmegaConfBaseException:
+            errors.extend(_resolution_errors(cfg, k))
     return out, errors
+
+
+def _key_label(parts: Sequence[Any]) -> str:
+    return "".join(f"[{p}]" if isinstance(p, int) else (f".{p}" if i else str(p)) for i, p in enumerate(parts))
+
+
+def _locate(parts: Sequence[Any]) -> tuple[str, str]:
+    """(node path, key) of a config location: ``pipeline.m.body.d.config.x`` -> (``m/d``, ``config.x``)."""
+    if len(parts) >= 2 and parts[0] == "pipeline":
+        node, rest = str(parts[1]), list(parts[2:])
+        while len(rest) >= 2 and rest[0] == "body":
+            node, rest = f"{node}/{rest[1]}", rest[2:]
+        return node, _key_label(rest)
+    return "recipe", _key_label(parts)
+
+
+def _resolution_errors(cfg: Any, top: str) -> list[ValidationError]:
+    """One error per value under ``cfg[top]`` whose interpolation fails, naming its node and key."""
+    from omegaconf import DictConfig, ListConfig, OmegaConf
+    from omegaconf.errors import OmegaConfBaseException
+
+    found: list[ValidationError] = []
+
+    def walk(node: Any, parts: tuple[Any, ...], keys: Sequence[Any]) -> None:
+        raw = OmegaConf.to_container(node, resolve=False)
+        for k in keys:
+            here = parts + (k,)
+            try:
+                v = node[k]
+            except OmegaConfBaseException as exc:
+                msg = str(exc).splitlines()[0]
+                m = re.search(r"Interpolation key '([^']+)' not found", msg)
+                if m:  # name the nearest keys next to the missing one
+                    parent, _, leaf = m.group(1).rpartition(".")
+                    near = OmegaConf.select(cfg, parent) if parent else cfg
+                    if isinstance(near, DictConfig):
+                        msg += did_you_mean(leaf, [str(x) for x in near.keys() if x != "hydra"])
+                node_name, where = _locate(here)
+                found.append(ValidationError(node_name, where, f"cannot resolve {raw[k]!r}: {msg}"))
+                continue
+            if isinstance(v, (DictConfig, ListConfig)) and not OmegaConf.is_interpolation(node, k):
+                walk(v, here, list(v.keys()) if isinstance(v, DictConfig) else range(len(v)))
+
+    walk(cfg, (), [top])
+    return found
 
 
 def _choices(cfg: Any) -> dict[str, str]:
@@ -180,11 +250,35 @@ def _choices(cfg: Any) -> dict[str, str]:
         return {}
 
 
-def validate_recipe(cfg: Any, option_dirs: Sequence[Path] = ()) -> list[ValidationError]:
-    """Every validation error of a composed recipe (a DictConfig from :func:`compose`, or a plain dict)."""
-    data, errors = _plain(cfg)
-    for t in find_targets({k: v for k, v in data.items() if k != "pipeline"}):
+def added_keys(overrides: Sequence[str]) -> set[str]:
+    """Top-level keys that ``+key=value`` overrides add on purpose (Hydra's "new key" syntax)."""
+    return {o.split("=", 1)[0].lstrip("+").split(".", 1)[0] for o in overrides if o.startswith("+")}
+
+
+def validate_recipe(cfg: Any, option_dirs: Sequence[Path] = (), added: Sequence[str] = ()) -> list[ValidationError]:
+    """Every validation error of a composed recipe (a DictConfig from :func:`compose`, or a plain dict).
+
+    ``added``: top-level keys a ``+key=...`` override added on purpose (not reported as unknown). Values that do
+    not resolve are reported (node and key) without the wiring checks, which need them.
+    """
+    from omegaconf import DictConfig, OmegaConf
+
+    raw = OmegaConf.to_container(cfg, resolve=False) if isinstance(cfg, DictConfig) else dict(cfg)
+    raw_hydra = raw.pop("hydra", None)
+    data, unresolved = _plain(cfg)
+    errors = list(unresolved)
+    errors.extend(_unknown_top_level(raw, {k.split("/", 1)[0] for k in _choices(cfg)}, raw_hydra, set(added)))
+    errors.extend(_hydra_errors(cfg))
+    for t in find_targets({k: v for k, v in raw.items() if k != "pipeline"}):
         errors.append(ValidationError("recipe", t, f"'_target_' is refused: {REFUSED}"))
+    if unresolved:  # the wiring checks need the resolved values; still refuse any _target_ in the nodes
+        for t in find_targets(raw.get("pipeline"), prefix="pipeline"):
+            errors.append(ValidationError("recipe", t, f"'_target_' is refused: {REFUSED}"))
+        return errors
+    if "name" in data:
+        bad = _name_error(data["name"])
+        if bad is not None:
+            errors.append(bad)
     if "seed" in data and (not isinstance(data["seed"], int) or isinstance(data["seed"], bool)):
         errors.append(ValidationError("recipe", "seed", f"must be an integer, got {data['seed']!r}"))
     if "cache" in data and not isinstance(data["cache"], bool):
@@ -212,7 +306,7 @@ def load_recipe(path: str | Path, overrides: Sequence[str] = ()) -> Recipe:
     path = Path(path)
     cfg = compose(path, overrides)
     dirs = option_dirs_for(path)
-    errors = validate_recipe(cfg, dirs)
+    errors = validate_recipe(cfg, dirs, sorted(added_keys(overrides)))
     if errors:
         raise RecipeInvalid(errors, str(path))
     data, _ = _plain(cfg)
@@ -241,7 +335,7 @@ def _unique(d: Path) -> Path:
 def _recipe_run_dir(recipe: Recipe) -> str | None:
     """``hydra.run.dir`` when the recipe file itself sets it (resolved), else None."""
     try:
-        raw = yaml.safe_load(recipe.path.read_text()) or {}
+        raw = load_yaml_file(recipe.path) or {}
         if isinstance(raw.get("hydra"), dict) and isinstance(raw["hydra"].get("run"), dict) \
                 and raw["hydra"]["run"].get("dir"):
             return str(recipe.cfg.hydra.run.dir)

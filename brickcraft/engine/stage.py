@@ -22,7 +22,10 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from typing import Any, ClassVar
+from pathlib import Path
+from typing import Any, ClassVar, Mapping
+
+INPUT_KINDS = ("file", "dir")
 
 
 @dataclass
@@ -43,6 +46,10 @@ class Stage:
         cacheable: False for stages whose outputs are live handles (a simulator) or side effects.
         seeded: False when outputs do not depend on ``ctx.seed``; the seed then stays out of the cache key, so
             a re-run with another seed still reuses the result (default True: the seed is part of the key).
+        input_files: config keys that name files or folders the stage reads, key -> ``"file"`` | ``"dir"``
+            (a dotted key reaches into a dict field: ``"policy.checkpoint"``). Validation checks that each one
+            exists, as :meth:`resolve_input` finds it, before anything runs; ``""`` and None mean "not given"
+            and a list or dict value is checked item by item. Never list outputs (files the stage creates).
     """
 
     name: ClassVar[str] = ""
@@ -53,6 +60,7 @@ class Stage:
     Config: ClassVar[type] = NoConfig
     cacheable: ClassVar[bool] = True
     seeded: ClassVar[bool] = True
+    input_files: ClassVar[Mapping[str, str]] = {}
 
     def __init__(self, config: Any = None) -> None:
         self.config = config if config is not None else self.Config()
@@ -67,6 +75,15 @@ class Stage:
         edited file is not served from the cache.
         """
         return None
+
+    @classmethod
+    def resolve_input(cls, key: str, value: str) -> Path:
+        """Where the stage will look for the input ``value`` of config ``key`` (see ``input_files``).
+
+        The default is the path as given (relative to the working directory); a stage that also looks
+        elsewhere (the repository root, a package's weights folder) overrides this with the same rule.
+        """
+        return Path(value)
 
     @classmethod
     def config_fields(cls) -> dict[str, dataclasses.Field]:
@@ -84,6 +101,11 @@ def register(name: str):
             raise TypeError(f"@register({name!r}) must decorate a Stage subclass, got {cls!r}")
         if not dataclasses.is_dataclass(cls.Config):
             raise TypeError(f"stage {name!r}: Config must be a dataclass")
+        fields = {f.name for f in dataclasses.fields(cls.Config)}
+        for key, kind in dict(cls.input_files).items():  # a typo here would silently skip the check
+            if kind not in INPUT_KINDS or key.split(".", 1)[0] not in fields:
+                raise TypeError(f"stage {name!r}: input_files entry {key!r}: {kind!r} must name a Config field "
+                                f"and one of {INPUT_KINDS}")
         prev = _REGISTRY.get(name)
         if prev is not None and prev is not cls and (prev.__module__, prev.__qualname__) != (cls.__module__, cls.__qualname__):
             raise ValueError(f"stage name {name!r} registered twice: {prev.__module__}.{prev.__qualname__} "

@@ -39,6 +39,8 @@ def _resolve(p: Pipeline, path: str, reg: dict[str, type[Stage]], errors: list[V
             node._cls = _stage_class(node, where, reg, errors)  # type: ignore[attr-defined]
             node._config = (build_config(node._cls, node.config, where, errors)  # type: ignore[attr-defined]
                             if node._cls is not None else None)  # type: ignore[attr-defined]
+            if node._config is not None:  # type: ignore[attr-defined]
+                errors.extend(check_input_files(node._cls, node._config, where))  # type: ignore[attr-defined]
         else:
             _resolve(node.body, where, reg, errors)
 
@@ -166,6 +168,48 @@ def build_config(cls: type[Stage], config: Any, where: str, errors: list[Validat
     except Exception as exc:  # __post_init__ checks of the stage's own Config
         errors.append(ValidationError(where, "config", f"invalid config for stage '{cls.name}': {exc}"))
         return None
+
+
+def _config_values(config: Any, key: str) -> list[tuple[str, Any]]:
+    """``(label, value)`` of the config key ``key`` (dotted into dict fields); lists and dicts give each item."""
+    head, *rest = key.split(".")
+    cur = getattr(config, head, None)
+    for part in rest:
+        cur = cur.get(part) if isinstance(cur, Mapping) else None
+    if isinstance(cur, (list, tuple)):
+        return [(f"{key}[{i}]", v) for i, v in enumerate(cur)]
+    if isinstance(cur, Mapping):
+        return [(f"{key}.{k}", v) for k, v in cur.items()]
+    return [(key, cur)]
+
+
+def check_input_files(cls: type[Stage], config: Any, where: str) -> list[ValidationError]:
+    """An error for each file or folder named in ``cls.input_files`` that is not where the stage will look."""
+    errors: list[ValidationError] = []
+    for key, kind in cls.input_files.items():
+        for label, value in _config_values(config, key):
+            if value is None or value == "":
+                continue  # "not given": the stage's own default applies
+            if not isinstance(value, (str, Path)):
+                errors.append(ValidationError(where, f"config.{label}", f"expects a path, got "
+                                              f"{type(value).__name__} {value!r}"))
+                continue
+            try:
+                found = cls.resolve_input(key, str(value))
+            except (OSError, ValueError) as exc:
+                errors.append(ValidationError(where, f"config.{label}", f"input {kind} {str(value)!r}: {exc}"))
+                continue
+            looked = f" (looked at {found})" if str(found) != str(value) else ""
+            if not found.exists():
+                errors.append(ValidationError(where, f"config.{label}", f"input {kind} {str(value)!r} does not "
+                                              f"exist{looked}"))
+            elif kind == "file" and not found.is_file():
+                errors.append(ValidationError(where, f"config.{label}", f"{str(value)!r} is a folder, not a "
+                                              f"file{looked}"))
+            elif kind == "dir" and not found.is_dir():
+                errors.append(ValidationError(where, f"config.{label}", f"{str(value)!r} is a file, not a "
+                                              f"folder{looked}"))
+    return errors
 
 
 # ---------------------------------------------------------------- output types

@@ -63,7 +63,8 @@ def test_tiny_untrained_diffusion_policy_runs_end_to_end(tmp_path, monkeypatch):
     real_build = st.build_policy
     monkeypatch.setattr(st, "build_policy", lambda *a, **k: builds.append(a[0].stage) or real_build(*a, **k))
     ckpt = tiny_checkpoint(tmp_path / "tiny.pt")
-    pol = {"_stage_": "policy.diffusion", "checkpoint": str(ckpt), "preset": "", "max_cycles": 5}
+    pol = {"_stage_": "policy.diffusion", "checkpoint": str(ckpt), "preset": "",
+           "rules": {"termination": {"max_cycles": 5}}}
     r = run_pipeline(_pipeline(pol), seed=1, run_dir=tmp_path / "run", inputs={"cases": eval_cases(CASES)},
                      cache_dir=None, executor="serial")
     results = r["trials.results"]
@@ -98,6 +99,7 @@ def test_bad_policy_keys_are_caught_at_validation():
     assert len(errs) == 1 and "has no 'policy' output" in errs[0]
     for recipe in ("eval_skills", "eval_long_horizon"):
         path = REPO / "recipes" / f"{recipe}.yaml"
-        load_recipe(path, ["policy=diffusion", "policy.checkpoint=x.pt", "overlay=bbox"])  # valid
+        ckpt = "brickcraft/skills/weights/policy_small_dim.pt"  # validation checks that the checkpoint exists
+        load_recipe(path, ["policy=diffusion", f"policy.checkpoint={ckpt}", "overlay=bbox"])  # valid
         with pytest.raises(Exception, match="chekpoint"):
             load_recipe(path, ["policy=diffusion", "+policy.chekpoint=x.pt"])
