@@ -4,6 +4,8 @@ Each demonstration is one single-step trial as ``brickcraft.sim.execute.run_skil
 structure built, the target held above, the expert placing it), in a world reset from the trial seed
 (placement, camera jitter, light, distractors), with waypoint noise from the same seed. Episode numbers and
 seeds depend only on (seed, case order, repetition), so a resumed or parallel collection records the same data.
+The recording settings (:func:`recording_settings`) go into the store's ``meta.json``; a collection resumed with
+other settings is refused before it records anything.
 """
 
 from __future__ import annotations
@@ -43,6 +45,33 @@ class DemoSettings:
     align_noise_mm: float = 0.3
     masks: bool = True
     dart_xy_mm: float = 0.0
+
+
+#: The demonstrating policy, recorded with the settings (the scripted expert is the only one collection runs).
+POLICY = "scripted_expert"
+
+
+def recording_settings(settings: DemoSettings) -> dict[str, Any]:
+    """What ``meta.json`` records as ``recording``: every :class:`DemoSettings` field plus the policy."""
+    return {**asdict(settings), "policy": POLICY}
+
+
+def stored_recording(meta: dict[str, Any]) -> dict[str, Any] | None:
+    """The recording settings a store's ``meta.json`` records, or None when it records none.
+
+    ``meta.recording`` where present. A store written before that field existed has its settings in the creator
+    record its collection wrote: ``collect.demos`` stored its whole config as ``creator.config``,
+    :func:`collect_demos` its settings as ``creator.settings``. Either way a :class:`DemoSettings` field added
+    since the store was written takes its default, which is how that store was recorded.
+    """
+    rec = meta.get("recording")
+    if not isinstance(rec, dict):
+        creator = meta.get("creator") if isinstance(meta.get("creator"), dict) else {}
+        src = creator.get("config") if creator.get("stage") == "collect.demos" else creator.get("settings")
+        if not isinstance(src, dict):
+            return None
+        rec = {**{k: src[k] for k in asdict(DemoSettings()) if k in src}, "policy": POLICY}
+    return {**recording_settings(DemoSettings()), **rec}
 
 
 @dataclass
@@ -122,7 +151,7 @@ def record_demo(job: DemoJob, store: EpisodeStore | None = None) -> dict:
     from brickcraft.skills.scripted import ScriptedExpert
 
     s = job.settings
-    store = store or EpisodeStore.create(job.store, (s.image_size, s.image_size))
+    store = store or EpisodeStore.create(job.store, (s.image_size, s.image_size), recording=recording_settings(s))
     done = store.entry(job.episode)
     if done is not None:
         if done.get("case") != job.case.name or int(done.get("seed", -1)) != job.seed:
@@ -158,11 +187,18 @@ def collect_demos(store: EpisodeStore | str | Path, cases: Sequence[Any], n_per_
     """Record ``n_per_case`` demonstrations of every case in this process, skipping episodes already stored.
 
     Returns the index entries in job order (resumed ones carry ``"resumed": True``).
+
+    Raises:
+        StoreError: the store was recorded with other settings (every differing key named), before anything
+            is recorded.
     """
     settings = settings or DemoSettings()
     if not isinstance(store, EpisodeStore):
         store = EpisodeStore.create(store, (settings.image_size, settings.image_size),
-                                    creator={"settings": asdict(settings), "seed": seed})
+                                    creator={"settings": asdict(settings), "seed": seed},
+                                    recording=recording_settings(settings))
+    else:
+        store.check_recording(recording_settings(settings))
     store.clean_temp()
     jobs = plan_demo_jobs(cases, n_per_case, seed, store.root, settings, case_files)
     it = progress(jobs) if progress is not None else jobs

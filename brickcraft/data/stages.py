@@ -18,9 +18,26 @@ from typing import Any
 import numpy as np
 
 from brickcraft.data.augment import AugmentSettings, augment_episode
-from brickcraft.data.collect import DemoJob, DemoSettings, plan_demo_jobs, record_demo, seen_cases, split_count
-from brickcraft.data.store import EpisodeStore
+from brickcraft.data.collect import (DemoJob, DemoSettings, plan_demo_jobs, record_demo, recording_settings,
+                                     seen_cases, split_count)
+from brickcraft.data.store import EpisodeStore, StoreError
+from brickcraft.engine.codec import CodecError, register_codec
 from brickcraft.engine.stage import Stage, register
+
+
+def _decode_store(v: Any) -> EpisodeStore:
+    # A cache hit of data.store is keyed on the store's content digest, so reopening the folder gives the same
+    # data; a folder that is gone or broken since makes the entry a miss, not a crash.
+    if not isinstance(v, dict) or type(v.get("root")) is not str:
+        raise CodecError("an episode store entry needs its folder ('root')")
+    try:
+        return EpisodeStore(v["root"])
+    except StoreError as exc:
+        raise CodecError(f"episode store no longer opens: {exc}") from None
+
+
+# Cache codec of the data.store output: the store is its folder (the episodes stay on disk, never in the cache).
+register_codec("data.EpisodeStore", EpisodeStore, lambda st: {"root": str(st.root)}, _decode_store)
 
 
 def _metrics(ctx: Any, m: dict) -> None:
@@ -67,20 +84,26 @@ class CollectConfig:
 
 @register("collect.demos")
 class CollectDemosStage(Stage):
-    """Create (or reopen) the dataset and list one job per demonstration; map ``collect.episode`` over them."""
+    """Create (or reopen) the dataset and list one job per demonstration; map ``collect.episode`` over them.
+
+    Reopening a store recorded with other settings (``image_size``, ``masks``, noise, DART, ...) fails here,
+    before any job exists, with every differing key named.
+    """
 
     version = "1"
     inputs: dict = {}
     outputs = {"jobs": list[DemoJob], "store": str}
     cacheable = False
+    input_files = {"eval_dir": "dir"}  # not 'out': that store is created (or resumed) here
     Config = CollectConfig
 
     def run(self, ctx: Any) -> dict[str, Any]:
         c = self.config
         settings = DemoSettings(c.image_size, c.randomize, c.max_cycles, c.noise_xy_mm, c.noise_z_mm,
                                 c.noise_yaw_deg, c.align_noise_mm, c.masks, c.dart_xy_mm)
-        store = EpisodeStore.create(c.out, (c.image_size, c.image_size), creator={"stage": "collect.demos",
-                                                                                  "config": asdict(c)})
+        store = EpisodeStore.create(c.out, (c.image_size, c.image_size),
+                                    creator={"stage": "collect.demos", "config": asdict(c)},
+                                    recording=recording_settings(settings))
         removed = store.clean_temp()
         cases, files, counts = [], [], []
         for skill in c.skills:
@@ -185,6 +208,7 @@ class AugmentEpisodesStage(Stage):
     inputs: dict = {}
     outputs = {"items": list[AugmentItem], "store": str}
     cacheable = False
+    input_files = {"store": "dir", "checkpoint": "file"}
     Config = AugmentConfig
 
     def run(self, ctx: Any) -> dict[str, Any]:
@@ -257,6 +281,7 @@ class OpenStoreStage(Stage):
     inputs: dict = {}
     outputs = {"store": EpisodeStore}
     Config = OpenConfig
+    input_files = {"path": "dir"}
 
     def cache_salt(self) -> Any:
         try:

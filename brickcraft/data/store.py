@@ -9,9 +9,15 @@ Layout::
     <root>/layers/<layer>.jsonl      index of a derived layer
     <root>/index.lock                advisory lock serialising index updates across processes
 
-Every file is written under a temporary name (``.tmp-<pid>-...``) and ``os.replace``d; the index is rewritten
-whole (temp + replace) under ``index.lock``. An episode is *done* only when its npz exists and its index line
-names it with the npz's checksum; a writer killed at any point leaves nothing a reader trusts.
+Every file is written through :mod:`brickcraft.atomic` (a hidden ``.<name>.tmp-<pid>-...`` temporary, then
+``os.replace``); the index is rewritten whole under ``index.lock``. An episode is *done* only when its npz exists
+and its index line names it with the npz's checksum; a writer killed at any point leaves nothing a reader trusts.
+
+``meta.json`` and the index lines are read with :func:`brickcraft.safeload.load_json`: a duplicate key, a line
+that is not an entry, or an episode listed twice is a :class:`StoreError` naming the file and line. ``meta.json``
+also records the settings the episodes were recorded with (``recording``); reopening the store for recording
+with other settings is refused (:func:`recording_diff`), so one store never mixes two kinds of demonstration.
+The strict readers and the settings comparison live in :mod:`brickcraft.data.store_meta`.
 """
 
 from __future__ import annotations
@@ -19,15 +25,17 @@ from __future__ import annotations
 import fcntl
 import hashlib
 import json
-import os
 import re
-import uuid
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterable, Iterator
 
 import numpy as np
+
+from brickcraft.atomic import atomic_path, atomic_write_bytes, sweep_stale
+from brickcraft.data.store_meta import (  # StoreError, recording_diff: public here too
+    StoreError, _json_default, _shown, read_index, read_meta, recording_diff)
 
 FORMAT = "brickcraft-episodes"
 FORMAT_VERSION = 1
@@ -63,21 +71,7 @@ LAYER_FIELDS: dict[str, tuple[str, tuple, str, str]] = {
 #: Index keys that vary between identical recordings (left out of :meth:`EpisodeStore.digest`).
 VOLATILE = frozenset({"wall_s", "resumed"})
 REQUIRED_STEP = ("ws_rgb", "wrist_rgb", "proprio", "action")
-_TMP = re.compile(r"\.tmp-(\d+)-")
 _LAYER = re.compile(r"^[a-z][a-z0-9_]*$")
-
-
-class StoreError(RuntimeError):
-    """A store that is missing, malformed or incompatible with what is asked of it."""
-
-
-def _fsync_write(path: Path, data: bytes) -> None:
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}-{uuid.uuid4().hex[:8]}")
-    with open(tmp, "wb") as f:
-        f.write(data)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
 
 
 def _sha256(path: Path) -> str:
@@ -86,16 +80,6 @@ def _sha256(path: Path) -> str:
         for chunk in iter(lambda: f.read(1 << 20), b""):
             h.update(chunk)
     return h.hexdigest()
-
-
-def _json_default(o: Any) -> Any:
-    if isinstance(o, np.generic):
-        return o.item()
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    if isinstance(o, Path):
-        return str(o)
-    raise TypeError(f"not JSON-serialisable in episode metadata: {type(o).__name__}")
 
 
 def field_table(image_hw: tuple[int, int], wrist_hw: tuple[int, int]) -> dict[str, dict]:
@@ -162,10 +146,7 @@ class EpisodeStore:
         if not meta_path.exists():
             raise StoreError(f"no episode store at {self.root} (missing meta.json; create one with "
                              f"EpisodeStore.create or recipes/collect_demos.yaml)")
-        try:
-            self.meta = json.loads(meta_path.read_text())
-        except json.JSONDecodeError as exc:
-            raise StoreError(f"{meta_path}: malformed JSON: {exc}") from None
+        self.meta = read_meta(meta_path)
         if self.meta.get("format") != FORMAT or self.meta.get("version") != FORMAT_VERSION:
             raise StoreError(f"{meta_path}: format {self.meta.get('format')!r} version {self.meta.get('version')!r}; "
                              f"this code reads {FORMAT!r} version {FORMAT_VERSION}")
@@ -173,14 +154,26 @@ class EpisodeStore:
     # --- creation ---------------------------------------------------------------------------------------------
     @classmethod
     def create(cls, path: str | Path, image_hw: tuple[int, int] = (96, 96), wrist_hw: tuple[int, int] | None = None,
-               creator: dict | None = None, fps: int = FPS) -> "EpisodeStore":
-        """Open the store at ``path``, creating it if needed; an existing one must have the same image sizes/fps."""
+               creator: dict | None = None, fps: int = FPS, recording: dict | None = None) -> "EpisodeStore":
+        """Open the store at ``path``, creating it if needed; an existing one must have the same image sizes/fps.
+
+        Args:
+            path: the dataset folder.
+            image_hw, wrist_hw: workspace and wrist image sizes (wrist default: the workspace's).
+            creator: who made the store (recorded in ``meta.json``, informational).
+            fps: recording rate.
+            recording: the settings the episodes are recorded with (JSON-able; recorded as ``meta.recording``).
+                Reopening an existing store with other settings raises :class:`StoreError` naming every
+                differing key with both values; None skips the check (readers, augmentation).
+        """
         root = Path(path)
         wrist_hw = tuple(wrist_hw or image_hw)
         image_hw = tuple(image_hw)
         meta_path = root / "meta.json"
         if meta_path.exists():
             store = cls(root)
+            if recording is not None:
+                store.check_recording(recording)
             m = store.meta
             have = (tuple(m["image_hw"]), tuple(m["wrist_hw"]), m["fps"])
             if have != (image_hw, wrist_hw, fps):
@@ -190,8 +183,49 @@ class EpisodeStore:
         (root / "episodes").mkdir(parents=True, exist_ok=True)
         meta = {"format": FORMAT, "version": FORMAT_VERSION, "fps": fps, "image_hw": list(image_hw),
                 "wrist_hw": list(wrist_hw), "fields": field_table(image_hw, wrist_hw), "creator": creator or {}}
-        _fsync_write(meta_path, json.dumps(meta, indent=1, sort_keys=True, default=_json_default).encode())
+        if recording is not None:
+            meta["recording"] = recording
+        atomic_write_bytes(meta_path, json.dumps(meta, indent=1, sort_keys=True, default=_json_default).encode())
         return cls(root)
+
+    def recorded_settings(self) -> dict[str, Any] | None:
+        """The settings this store's episodes were recorded with, or None when unknown.
+
+        ``meta.recording``, or for stores written before that field existed the creator record of their
+        collection; settings added since take their defaults (:func:`brickcraft.data.collect.stored_recording`).
+        """
+        from brickcraft.data.collect import stored_recording  # the settings' schema lives with collection
+
+        return stored_recording(self.meta)
+
+    def check_recording(self, asked: dict[str, Any]) -> None:
+        """Refuse to record into this store with settings other than those its episodes were recorded with.
+
+        An empty store without a record of settings adopts ``asked`` (written to ``meta.json``).
+
+        Raises:
+            StoreError: naming every differing key with the stored and the asked value; also when the store
+                holds episodes but no record of their settings.
+        """
+        stored = self.recorded_settings()
+        if stored is None:
+            with self._lock():
+                n = len(self.entries())
+                if n:
+                    raise StoreError(f"{self.root / 'meta.json'}: no record of the settings its {n} episodes were "
+                                     f"recorded with; cannot resume a collection into it safely (use another out "
+                                     f"dir)")
+                # an empty store made without settings (EpisodeStore.create(path)): the first recording sets them
+                self.meta["recording"] = asked
+                atomic_write_bytes(self.root / "meta.json",
+                                   json.dumps(self.meta, indent=1, sort_keys=True, default=_json_default).encode())
+            return
+        diff = recording_diff(stored, asked)
+        if diff:
+            lines = "; ".join(f"{k}: stored {_shown(a)}, asked {_shown(b)}" for k, (a, b) in diff.items())
+            raise StoreError(f"{self.root}: the store was recorded with other settings ({lines}); resuming would "
+                             f"mix two kinds of demonstration in one dataset. Use the stored settings or another "
+                             f"out dir")
 
     # --- paths --------------------------------------------------------------------------------------------------
     def episode_path(self, episode: int) -> Path:
@@ -214,25 +248,8 @@ class EpisodeStore:
 
     # --- index --------------------------------------------------------------------------------------------------
     def _read_index(self, layer: str | None = None) -> dict[int, dict]:
-        """Episode -> entry (last line wins); unparsable lines (never written by this code) are skipped."""
-        p = self._index_path(layer)
-        out: dict[int, dict] = {}
-        try:
-            st = p.stat()
-        except FileNotFoundError:
-            return out
-        key = (st.st_mtime_ns, st.st_size, st.st_ino)
-        cached = self._index_cache.get(layer)
-        if cached is not None and cached[0] == key:
-            return dict(cached[1])
-        for line in p.read_text().splitlines():
-            try:
-                e = json.loads(line)
-                out[int(e["episode"])] = e
-            except (json.JSONDecodeError, KeyError, TypeError, ValueError):
-                continue
-        self._index_cache[layer] = (key, dict(out))
-        return out
+        """Episode -> entry, one line each (strict; see :func:`brickcraft.data.store_meta.read_index`)."""
+        return read_index(self._index_path(layer), self._index_cache, layer)
 
     def _write_entry(self, entry: dict, layer: str | None = None) -> None:
         p = self._index_path(layer)
@@ -242,7 +259,7 @@ class EpisodeStore:
             entries[int(entry["episode"])] = entry
             text = "".join(json.dumps(entries[k], sort_keys=True, default=_json_default) + "\n"
                            for k in sorted(entries))
-            _fsync_write(p, text.encode())
+            atomic_write_bytes(p, text.encode())
 
     def _trusted(self, ep: int, e: dict, layer: str | None) -> bool:
         path = self.episode_path(ep) if layer is None else self.layer_path(ep, layer)
@@ -298,12 +315,9 @@ class EpisodeStore:
         return int(t or 0)
 
     def _save_npz(self, path: Path, arrays: dict[str, np.ndarray]) -> int:
-        tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}-{uuid.uuid4().hex[:8]}")
-        with open(tmp, "wb") as f:
-            np.savez_compressed(f, **arrays)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
+        with atomic_path(path) as tmp:
+            with open(tmp, "wb") as f:
+                np.savez_compressed(f, **arrays)
         return path.stat().st_size
 
     def write_episode(self, episode: int, arrays: dict[str, np.ndarray], info: dict[str, Any]) -> dict:
@@ -347,24 +361,7 @@ class EpisodeStore:
     # --- maintenance ----------------------------------------------------------------------------------------------
     def clean_temp(self) -> list[Path]:
         """Delete temporary files left by writers that are no longer running; returns what was removed."""
-        removed = []
-        for p in list(self.root.glob(".*.tmp-*")) + list((self.root / "episodes").glob(".*.tmp-*")) + \
-                list((self.root / "layers").glob(".*.tmp-*")):
-            m = _TMP.search(p.name)
-            pid = int(m.group(1)) if m else -1
-            alive = pid == os.getpid()  # this process's own writes may be in progress
-            if pid > 0 and not alive:
-                try:
-                    os.kill(pid, 0)
-                    alive = True
-                except ProcessLookupError:
-                    alive = False
-                except PermissionError:
-                    alive = True
-            if not alive:
-                p.unlink(missing_ok=True)
-                removed.append(p)
-        return removed
+        return [p for d in (self.root, self.root / "episodes", self.root / "layers") for p in sweep_stale(d)]
 
     def verify(self) -> list[int]:
         """Episodes whose npz no longer matches the SHA-256 in its index line (full read of every file)."""

@@ -47,13 +47,26 @@ class RecipeLoadError(EngineError):
 
 
 class StageFailed(EngineError):
-    """A stage raised while running; ``node`` names it and ``details`` holds the original traceback text."""
+    """A stage raised while running; ``node`` names it and ``details`` holds the original traceback text.
 
-    def __init__(self, node: str, message: str, details: str = "") -> None:
+    ``bad_input``: the stage's error blames the user's input (see :func:`is_bad_input`); the CLI exits 2.
+    """
+
+    def __init__(self, node: str, message: str, details: str = "", bad_input: bool = False) -> None:
         self.node = node
         self.reason = message
         self.details = details
+        self.bad_input = bool(bad_input)
         super().__init__(f"node {node!r} failed: {message}")
+
+
+def is_bad_input(exc: BaseException) -> bool:
+    """Whether ``exc`` blames the user's input (a file, a setting) rather than the code.
+
+    Domain errors say so with a class attribute ``bad_input = True`` (e.g. ``StoreError``, ``CheckpointError``),
+    so that the domain packages need not import the engine.
+    """
+    return bool(getattr(exc, "bad_input", False))
 
 
 def did_you_mean(name: str, candidates: Iterable[str], n: int = 3) -> str:

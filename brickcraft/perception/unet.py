@@ -11,7 +11,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import tempfile
 import time
 from dataclasses import asdict
 from pathlib import Path
@@ -22,6 +21,8 @@ import torch
 from torch import nn
 from torch.nn import functional as F
 
+from brickcraft.atomic import atomic_path
+from brickcraft.checkpoint_io import UNET, UNET_FORMAT, CheckpointError, kind_of, load_payload
 from brickcraft.perception.types import EntityMasks
 from brickcraft.perception.unet_config import DEFAULT_CHECKPOINT, TrainConfig
 
@@ -95,28 +96,35 @@ def save_checkpoint(model: UNet, path: str | os.PathLike, meta: dict | None = No
     state = {k: v.detach().to(torch.float16) if v.is_floating_point() else v for k, v in model.state_dict().items()}
     # Meta as plain JSON types, so that loading with weights_only=True accepts it.
     meta = json.loads(json.dumps(meta or {}, default=lambda o: o.item() if hasattr(o, "item") else str(o)))
-    blob = {"channels": list(model.channels), "num_classes": NUM_CLASSES, "state_dict": state, "meta": meta}
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
-    os.close(fd)
-    try:
+    blob = {"format": UNET_FORMAT, "channels": list(model.channels), "num_classes": NUM_CLASSES, "state_dict": state,
+            "meta": meta}
+    with atomic_path(path) as tmp:
         torch.save(blob, tmp)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
 
 
 def load_checkpoint(path: str | os.PathLike = DEFAULT_CHECKPOINT) -> tuple[UNet, dict]:
-    """Load a checkpoint written by :func:`save_checkpoint`; returns (model in eval mode, meta)."""
+    """Load a checkpoint written by :func:`save_checkpoint`; returns (model in eval mode, meta).
+
+    Raises:
+        CheckpointError: naming the file, for a missing (``CheckpointNotFound``), empty or non-torch file, a
+            checkpoint of another kind (e.g. a diffusion policy's), or weights that do not fit the architecture
+            the file declares. Only tensors and plain values are read (``weights_only=True``).
+    """
     path = Path(path)
-    if not path.exists():
-        raise FileNotFoundError(f"U-Net checkpoint not found: {path} (train one: python -m brickcraft.perception.unet)")
-    blob = torch.load(path, map_location="cpu", weights_only=True)
-    model = UNet(tuple(blob["channels"]), int(blob.get("num_classes", NUM_CLASSES)))
-    model.load_state_dict({k: v.float() if v.is_floating_point() else v for k, v in blob["state_dict"].items()})
+    blob = load_payload(path, UNET, hint="train one: python -m brickcraft.perception.unet")
+    # the committed weights predate the format tag: a U-Net is also recognised by its architecture keys
+    if blob.get("format", UNET_FORMAT) != UNET_FORMAT or not {"channels", "state_dict"} <= blob.keys():
+        raise CheckpointError(path, f"this is {kind_of(blob)}", UNET)
+    try:
+        channels = tuple(int(c) for c in blob["channels"])
+        model = UNet(channels, int(blob.get("num_classes", NUM_CLASSES)))
+        model.load_state_dict({k: v.float() if v.is_floating_point() else v for k, v in blob["state_dict"].items()})
+    except (RuntimeError, ValueError, TypeError, KeyError, AttributeError) as exc:
+        first = str(exc).strip().splitlines()[0][:200] if str(exc).strip() else type(exc).__name__
+        raise CheckpointError(path, f"its weights do not fit the U-Net it declares ({first})", UNET) from None
     model.eval()
-    return model, dict(blob.get("meta", {}))
+    meta = blob.get("meta", {})
+    return model, dict(meta) if isinstance(meta, dict) else {}
 
 
 class UNetSegmenter:

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from brickcraft.data.collect import DemoSettings, plan_demo_jobs, record_demo, seen_cases, split_count
-from brickcraft.data.store import EpisodeStore
+from brickcraft.data.store import EpisodeStore, StoreError
 from brickcraft.engine import run_recipe
 
 RECIPES = Path(__file__).resolve().parents[2] / "recipes"
@@ -114,3 +114,38 @@ def test_recording_policy_stores_the_label_of_a_dart_expert_not_the_executed_act
     executed = pol.act(obs)
     assert np.allclose(executed.pos_m, [0.102, 0.199, 0.3])          # the world gets the perturbed command
     assert np.allclose(rec._steps["action"][0][:3], [0.1, 0.2, 0.3])   # the data gets the plan
+
+
+def test_resume_with_other_recording_settings_is_refused_before_recording(tmp_path, monkeypatch):
+    """Resuming into a store recorded with masks, asking for none: refused with the keys named, nothing recorded."""
+    import brickcraft.data.stages as data_stages
+    from brickcraft.data.collect import collect_demos, recording_settings
+    from brickcraft.engine.errors import StageFailed
+
+    from data_helpers import info, synthetic_episode
+
+    def must_not_record(*a, **k):
+        raise AssertionError("a demonstration was recorded")
+
+    monkeypatch.setattr(data_stages, "record_demo", must_not_record)
+    monkeypatch.setattr("brickcraft.data.collect.record_demo", must_not_record)
+    root = tmp_path / "ds"
+    store = EpisodeStore.create(root, (96, 96), recording=recording_settings(DemoSettings()))
+    store.write_episode(0, synthetic_episode(3, 96), info("stack_offset"))
+    before = (root / "index.jsonl").read_bytes()
+    with pytest.raises(StageFailed) as err:
+        run_recipe(RECIPES / "collect_demos.yaml",
+                   ["episodes_per_skill=2", "collect.skills=[stack_offset]", f"collect.eval_dir={EVAL}",
+                    f"out={root}", "executor=serial", "collect.masks=false", "collect.noise_xy_mm=3.0",
+                    f"hydra.run.dir={tmp_path / 'run'}"])
+    msg = str(err.value)
+    assert err.value.node == "plan"
+    assert "masks: stored True, asked False" in msg and "noise_xy_mm: stored 2.0, asked 3.0" in msg
+    assert "image_size" not in msg and "dart_xy_mm" not in msg
+    assert (root / "index.jsonl").read_bytes() == before and len(list((root / "episodes").iterdir())) == 1
+    # the library entry point refuses the same way
+    cases = [c for c, _ in seen_cases(EVAL, ["stack_offset"])][:1]
+    with pytest.raises(StoreError, match="dart_xy_mm: stored 0.0, asked 1.5"):
+        collect_demos(root, cases, 1, settings=DemoSettings(dart_xy_mm=1.5))
+    with pytest.raises(StoreError, match="image_size: stored 96, asked 64"):
+        record_demo(plan_demo_jobs(cases, 1, 0, root, DemoSettings(image_size=64))[0])

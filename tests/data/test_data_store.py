@@ -191,3 +191,114 @@ def test_open_store_stage_is_cached_on_content(store):
     store.write_episode(1, synthetic_episode(3, seed=1), info(seed=1))
     r3 = p.run(seed=0, run_dir=store.root.parent / "r3", cache_dir=cache)
     assert r3.metrics["cache/hits"] == 0 and len(r3["open.store"]) == 2
+
+
+# --- safe JSON: duplicate keys and bad index lines are errors, never silently resolved -------------------------
+def test_meta_json_with_a_duplicate_key_names_the_file_and_key(store):
+    meta = store.root / "meta.json"
+    text = meta.read_text()
+    # a second "fps" after the first: json.loads would silently keep the last one
+    meta.write_text(text.replace('"fps": 10', '"fps": 10,\n "fps": 30', 1))
+    with pytest.raises(StoreError, match=r"meta\.json: line \d+: duplicate key 'fps'"):
+        EpisodeStore(store.root)
+
+
+def test_index_line_with_a_duplicate_key_names_the_file_line_and_key(store):
+    store.write_episode(0, synthetic_episode(3), info())
+    store.write_episode(1, synthetic_episode(3, seed=1), info(seed=1))
+    index = store.root / "index.jsonl"
+    lines = index.read_text().splitlines()
+    lines[1] = lines[1].replace('"success": true', '"success": true, "success": false')
+    assert lines[1].count('"success"') == 2
+    index.write_text("\n".join(lines) + "\n")
+    with pytest.raises(StoreError, match=r"index\.jsonl: line 2: duplicate key 'success'"):
+        EpisodeStore(store.root).episodes()
+
+
+@pytest.mark.parametrize("bad, message", [
+    ('{"episode": 0, "fi', r"line 1: not valid JSON"),                  # garbage that is not the torn last line
+    ('[1, 2, 3]', r"line 1: not an index entry"),
+    ('{"episode": "zero"}', r"line 1: not an index entry"),
+    (None, r"line 2: episode 0 is listed twice \(first at line 1\)"),
+])
+def test_bad_index_lines_are_errors_not_skipped(store, bad, message):
+    store.write_episode(0, synthetic_episode(3), info())
+    index = store.root / "index.jsonl"
+    good = index.read_text()
+    index.write_text(good + good if bad is None else bad + "\n" + good)
+    with pytest.raises(StoreError, match=message):
+        EpisodeStore(store.root).entries()
+
+
+def test_a_torn_last_line_is_left_out_with_a_warning(store, caplog):
+    store.write_episode(0, synthetic_episode(3), info())
+    with open(store.root / "index.jsonl", "a") as f:
+        f.write('{"episode": 1, "fi')
+    with caplog.at_level("WARNING", logger="brickcraft.data"):
+        assert list(EpisodeStore(store.root).entries()) == [0]
+    assert "line 2 is torn" in caplog.text
+
+
+# --- recording settings: a store never mixes two kinds of demonstration ------------------------------------------
+def _rec(**changes) -> dict:
+    from brickcraft.data.collect import DemoSettings, recording_settings
+
+    return recording_settings(DemoSettings(**{"image_size": 8, **changes}))
+
+
+REC = _rec()
+
+
+def test_reopening_with_other_recording_settings_is_refused_naming_every_key(tmp_path):
+    root = tmp_path / "ds"
+    EpisodeStore.create(root, (8, 8), recording=REC).write_episode(0, synthetic_episode(3), info())
+    assert json.loads((root / "meta.json").read_text())["recording"] == REC
+    # the same settings (2 == 2.0 for a float field given as an int) reopen as before
+    assert len(EpisodeStore.create(root, (8, 8), recording=dict(REC, noise_xy_mm=2))) == 1
+    other = dict(REC, masks=False, noise_xy_mm=3.5, policy="learned")
+    with pytest.raises(StoreError) as err:
+        EpisodeStore.create(root, (8, 8), recording=other)
+    msg = str(err.value)
+    assert "masks: stored True, asked False" in msg and "noise_xy_mm: stored 2.0, asked 3.5" in msg
+    assert "policy: stored 'scripted_expert', asked 'learned'" in msg and "dart_xy_mm" not in msg
+    with pytest.raises(StoreError, match=r"extra: stored \(absent\), asked 1"):
+        EpisodeStore.create(root, (8, 8), recording=dict(REC, extra=1))
+    # a setting added to DemoSettings after the store was written counts as its default
+    meta = json.loads((root / "meta.json").read_text())
+    del meta["recording"]["dart_xy_mm"]
+    (root / "meta.json").write_text(json.dumps(meta))
+    assert len(EpisodeStore.create(root, (8, 8), recording=REC)) == 1
+    with pytest.raises(StoreError, match="dart_xy_mm: stored 0.0, asked 2.0"):
+        EpisodeStore.create(root, (8, 8), recording=_rec(dart_xy_mm=2.0))
+    # readers (recording=None) are not affected
+    assert len(EpisodeStore.create(root, (8, 8))) == 1
+
+
+def test_a_store_with_episodes_and_no_settings_record_is_not_resumed(store):
+    store.write_episode(0, synthetic_episode(3), info())  # created with creator={"test": True}
+    with pytest.raises(StoreError, match="no record of the settings"):
+        EpisodeStore.create(store.root, (8, 8), recording=REC)
+
+
+def test_an_empty_store_without_settings_adopts_those_of_its_first_recording(store):
+    store.check_recording(REC)
+    assert EpisodeStore(store.root).meta["recording"] == REC
+    with pytest.raises(StoreError, match="masks: stored True, asked False"):
+        EpisodeStore(store.root).check_recording(dict(REC, masks=False))
+
+
+def test_a_store_from_before_the_recording_field_is_checked_against_its_creator_config(tmp_path):
+    """Stores written by collect.demos before ``meta.recording`` existed kept the settings in creator.config."""
+    from dataclasses import asdict
+
+    from brickcraft.data.collect import DemoSettings, recording_settings
+    from brickcraft.data.stages import CollectConfig
+
+    old_config = asdict(CollectConfig(image_size=8))
+    del old_config["dart_xy_mm"]  # a field added later: such stores were recorded with its default
+    root = tmp_path / "old"
+    EpisodeStore.create(root, (8, 8), creator={"stage": "collect.demos", "config": old_config})
+    assert "recording" not in json.loads((root / "meta.json").read_text())
+    EpisodeStore.create(root, (8, 8), recording=recording_settings(DemoSettings(image_size=8)))
+    with pytest.raises(StoreError, match="masks: stored True, asked False"):
+        EpisodeStore.create(root, (8, 8), recording=recording_settings(DemoSettings(image_size=8, masks=False)))

@@ -3,6 +3,11 @@
 from __future__ import annotations
 
 import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
 
 import pytest
 
@@ -50,3 +55,140 @@ def test_ray_identical(tmp_path):
     assert os.getpid() not in set(ray_r["draws.pids"])
     if started_here:
         ray.shutdown()
+
+
+# --- workers die with their parent ---------------------------------------------------------------------------------
+_HERE = Path(__file__).resolve().parent
+
+_ORPHAN_SCRIPT = """
+import sys
+sys.path.insert(0, {here!r})
+import engine_toy_stages, engine_worker_stages  # noqa: F401  (register the toy stages)
+from brickcraft.engine import MapNode, Pipeline, StageNode
+
+Pipeline({{
+    "items": StageNode("enginetest.items", config={{"n": 4}}),
+    "slow": MapNode(over="items.items", item="i", executor="process", workers=2,
+                    body={{"s": StageNode("enginetest.sleep", inputs={{"item": "i"}},
+                                         config={{"pid_dir": {pid_dir!r}, "seconds": 60.0}})}},
+                    out={{"pids": "s.pid"}}),
+}}).run(seed=0, run_dir={run_dir!r})
+"""
+
+
+def _running(pid: int) -> bool:
+    """Whether ``pid`` runs (a zombie waiting for init to reap it counts as gone)."""
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] not in ("Z", "X")
+    except OSError:
+        return True
+
+
+def _wait_for(cond, seconds: float) -> bool:
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        if cond():
+            return True
+        time.sleep(0.05)
+    return cond()
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="SIGKILL")
+def test_process_workers_die_when_their_parent_is_killed(tmp_path):
+    pid_dir = tmp_path / "pids"
+    pid_dir.mkdir()
+    script = _ORPHAN_SCRIPT.format(here=str(_HERE), pid_dir=str(pid_dir), run_dir=str(tmp_path / "run"))
+    parent = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    pids: list[int] = []
+    try:
+        assert _wait_for(lambda: len(list(pid_dir.iterdir())) >= 2 or parent.poll() is not None, 10.0), \
+            "the two workers did not start within 10 s"
+        assert parent.poll() is None, parent.stderr.read().decode()[-2000:]
+        pids = [int(p.name) for p in pid_dir.iterdir()]
+        assert parent.pid not in pids and len(pids) == 2
+        parent.kill()  # SIGKILL: no atexit, no pool shutdown
+        parent.wait()
+        assert _wait_for(lambda: not any(_running(p) for p in pids), 3.0), \
+            f"orphaned workers still running: {[p for p in pids if _running(p)]}"
+    finally:
+        if parent.poll() is None:
+            parent.kill()
+            parent.wait()
+        for p in pids:  # only the workers this test started
+            if _running(p):
+                os.kill(p, signal.SIGKILL)
+
+
+_WATCHED_CHILD = """
+import sys, time
+from brickcraft.engine.executors import die_with_parent
+die_with_parent({ppid}, pdeathsig=False, interval=0.1)
+print("armed", flush=True)
+time.sleep(60)
+"""
+
+_MIDDLE = """
+import subprocess, sys, time, os
+child = subprocess.Popen([sys.executable, "-c", sys.argv[1].format(ppid=os.getpid())], stdout=subprocess.PIPE)
+assert child.stdout.readline().strip() == b"armed"
+print(child.pid, flush=True)
+time.sleep(60)
+"""
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="SIGKILL")
+def test_parent_watch_without_the_death_signal(tmp_path):
+    """The portable fallback alone (no PR_SET_PDEATHSIG): the orphan notices its parent changed and exits."""
+    middle = subprocess.Popen([sys.executable, "-c", _MIDDLE, _WATCHED_CHILD], stdout=subprocess.PIPE)
+    child = 0
+    try:
+        child = int(middle.stdout.readline())
+        assert _running(child)
+        middle.kill()
+        middle.wait()
+        assert _wait_for(lambda: not _running(child), 3.0), "the watched child outlived its parent"
+    finally:
+        if middle.poll() is None:
+            middle.kill()
+            middle.wait()
+        if child and _running(child):
+            os.kill(child, signal.SIGKILL)
+
+
+# --- bad input raised in a worker stays bad input (the CLI exits 2 for it) ------------------------------------------
+@pytest.mark.parametrize("executor", ["serial", "process"])
+def test_bad_input_from_a_map_item_is_reported_as_bad_input(tmp_path, executor):
+    import engine_worker_stages  # noqa: F401  (registers enginetest.reject)
+
+    from brickcraft.engine.errors import StageFailed
+
+    def run(**config: int) -> StageFailed:
+        p = Pipeline({
+            "items": StageNode("enginetest.items", config={"n": 3}),
+            "check": MapNode(over="items.items", item="i", executor=executor, workers=2,
+                             body={"r": StageNode("enginetest.reject", inputs={"item": "i"}, config=config)},
+                             out={"oks": "r.ok"}),
+        })
+        with pytest.raises(StageFailed) as err:
+            p.run(seed=0, run_dir=tmp_path / "run")
+        return err.value
+
+    bad = run(bad=2)
+    assert bad.bad_input and bad.node == "check/r" and "not a checkpoint" in str(bad) and "item 2" in str(bad)
+    bug = run(bug=1)
+    assert not bug.bad_input and "a bug" in str(bug)
+
+
+def test_bad_input_from_a_top_level_stage_is_reported_as_bad_input(tmp_path):
+    import engine_worker_stages  # noqa: F401
+
+    from brickcraft.engine.errors import StageFailed
+
+    p = Pipeline({"r": StageNode("enginetest.reject", inputs={"item": {"value": 5}}, config={"bad": 5})})
+    with pytest.raises(StageFailed) as err:
+        p.run(seed=0, run_dir=tmp_path / "run")
+    assert err.value.bad_input and err.value.node == "r"

@@ -1,22 +1,31 @@
-"""Self-describing policy checkpoints: config + weights + EMA + normalizers + signatures, written atomically."""
+"""Self-describing policy checkpoints: config + weights + EMA + normalizers + signatures, written atomically.
+
+Read with ``torch.load(weights_only=True)`` (:func:`brickcraft.checkpoint_io.load_payload`): no code in a file
+runs. Every way a file can be wrong (missing, empty, not a torch file, a U-Net checkpoint, a config or weights
+that do not fit) is a :class:`~brickcraft.checkpoint_io.CheckpointError` naming the file and what was expected.
+"""
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
 import torch
 
+from brickcraft.atomic import atomic_path
+from brickcraft.checkpoint_io import POLICY, POLICY_FORMAT, CheckpointError, kind_of, load_payload
+
 from .config import DiffusionPolicyConfig, config_diff, config_from_dict, config_to_dict, signature
 from .policy import DiffusionPolicy
 
-FORMAT = "brickcraft.diffusion_policy/1"
+FORMAT = POLICY_FORMAT
 
 
 class CheckpointConfigMismatch(ValueError):
     """A checkpoint's embedded config differs from the one a recipe expects."""
+
+    #: The recipe and the checkpoint disagree: bad input at the CLI (exit 2).
+    bad_input = True
 
     def __init__(self, path: Path, diff: dict[str, tuple[Any, Any]]) -> None:
         self.path, self.diff = path, diff
@@ -40,28 +49,27 @@ def save_checkpoint(policy: DiffusionPolicy, path: str | Path, extra: dict[str, 
 
 
 def _atomic_save(payload: dict[str, Any], path: Path) -> Path:
-    """``torch.save`` to a temp file beside ``path``, then ``os.replace``: a reader never sees half a file."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
+    """``torch.save`` through :func:`brickcraft.atomic.atomic_path`: a reader never sees half a file, and the
+    file gets the usual permissions."""
+    with atomic_path(path) as tmp:
         torch.save(payload, tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
     return path
 
 
 def read_checkpoint(path: str | Path) -> dict[str, Any]:
-    """The raw payload of a checkpoint (tensors only; no code is unpickled)."""
+    """The raw payload of a policy checkpoint (tensors and plain values only; no code is unpickled).
+
+    Raises:
+        CheckpointError: naming the file, for a missing (``CheckpointNotFound``), empty, non-torch file, or a
+            checkpoint of another kind (e.g. a U-Net segmenter's).
+    """
     path = Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"no policy checkpoint at {path}")
-    payload = torch.load(path, map_location="cpu", weights_only=True)
-    if not isinstance(payload, dict) or payload.get("format") != FORMAT:
-        raise ValueError(f"{path} is not a BrickCraft diffusion-policy checkpoint (format {FORMAT!r})")
+    payload = load_payload(path, POLICY, hint="recipes/train.yaml writes one")
+    if payload.get("format") != FORMAT:
+        raise CheckpointError(path, f"this is {kind_of(payload)}", POLICY)
+    for key, kind in (("config", dict), ("state_dict", dict)):
+        if not isinstance(payload.get(key), kind):
+            raise CheckpointError(path, f"its {key!r} entry is missing or not a {kind.__name__}", POLICY)
     return payload
 
 
@@ -87,12 +95,21 @@ def load_checkpoint(path: str | Path, expect_config: DiffusionPolicyConfig | dic
         if diff:
             raise CheckpointConfigMismatch(path, diff)
     if signature(stored) != payload.get("config_signature"):
-        raise ValueError(f"checkpoint {path}: config signature does not match its config (corrupted file?)")
-    policy = DiffusionPolicy(config_from_dict(DiffusionPolicyConfig, stored))
+        raise CheckpointError(path, "its config signature does not match its config (a corrupted or edited "
+                              "file)", POLICY)
+    try:
+        policy = DiffusionPolicy(config_from_dict(DiffusionPolicyConfig, stored))
+    except (ValueError, TypeError, KeyError) as exc:
+        raise CheckpointError(path, f"its config does not build a policy with this code ({exc})", POLICY) from None
     state = payload["state_dict"]
-    if payload.get("inference_only"):
-        state = _expand_inference_state(state, policy)
-    policy.load_state_dict(state)
+    try:
+        if payload.get("inference_only"):
+            state = _expand_inference_state(state, policy)
+        policy.load_state_dict(state)
+    except (RuntimeError, ValueError, KeyError, AttributeError) as exc:
+        first = str(exc).strip().splitlines()[0][:200] if str(exc).strip() else type(exc).__name__
+        raise CheckpointError(path, f"its weights do not fit the policy its config describes ({first})",
+                              POLICY) from None
     policy.data_signature = payload.get("data_signature", "")
     policy.checkpoint_extra = payload.get("extra", {})
     policy.eval()
