@@ -3,14 +3,23 @@
 ``bench.planner`` stage (``recipes/bench_planner.yaml``). ``--baseline FILE`` also times the ``analyze_stability``
 of another version of ``stability.py`` (e.g. ``git show HEAD:brickcraft/reasoning/stability.py > /tmp/old.py``)
 on the same structures in the same run, interleaved, for before/after comparisons.
+
+``--plan-cli`` times the ``brickcraft plan`` command itself (start-up, planning, writing plan.json, manual.ldr
+and the pictures) as subprocesses: the castle against a one-brick design, interleaved in one run, and checks
+that the castle costs at most :data:`PLAN_CLI_TARGET_S` more. ``--plan-cli-baseline TREE`` runs the same two
+commands from another checkout (``git archive HEAD | tar -x -C TREE``) in the same loop.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib.util
+import os
+import resource
 import statistics
+import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 from typing import Any, Callable, Sequence
@@ -119,6 +128,70 @@ def run_benchmark(sizes: Sequence[int] = (25, 50, 100, 200), stability_sizes: Se
     return "\n".join(md) + "\n", metrics
 
 
+PLAN_CLI_TARGET_S = 0.5  # the castle's plan command may take this much longer than a one-brick design's
+ONE_BRICK_YAML = "name: one_brick\nbricks:\n  - {id: b1, type: duplo_2x2, pos: [0, 0, 0], color: yellow}\n"
+
+
+def _run_timed(cmd: list[str], env: dict[str, str], cwd: str) -> tuple[float, float]:
+    """(wall, CPU of the child) seconds of one command; raises RuntimeError naming it when it fails."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    proc = subprocess.run(cmd, env=env, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    if proc.returncode != 0:
+        raise RuntimeError(f"{' '.join(cmd)} exited {proc.returncode}: {proc.stderr.strip()[-300:]}")
+    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+
+
+def plan_cli_benchmark(repeats: int = 7, design: Path | None = None, baseline_tree: Path | None = None,
+                       progress: Callable | None = None) -> tuple[str, dict[str, float]]:
+    """Median time of ``brickcraft plan DESIGN --out DIR`` (default: the castle) against the same command on a
+    one-brick design, as subprocesses, interleaved, after one warm-up round; returns (markdown, metrics).
+
+    Args:
+        repeats: timed rounds (each runs every command once).
+        design: the design to time (default designs/castle.yaml).
+        baseline_tree: a folder holding another version's ``brickcraft`` package, timed in the same rounds
+            (its commands run with ``PYTHONPATH`` set to it).
+    """
+    design = Path(design or _ROOT / "designs" / "castle.yaml").resolve()
+    wrap = progress or (lambda it, **kw: it)
+    variants = [("current", None)] + ([("baseline", Path(baseline_tree).resolve())] if baseline_tree else [])
+    times: dict[tuple[str, str], list[tuple[float, float]]] = {}
+    with tempfile.TemporaryDirectory(prefix="bench_plan_cli_") as tmp:
+        one = Path(tmp) / "one_brick.yaml"
+        one.write_text(ONE_BRICK_YAML)
+        for r in wrap(range(repeats + 1), desc="plan command"):
+            for label, tree in variants:
+                env = dict(os.environ)
+                if tree is not None:
+                    env["PYTHONPATH"] = os.pathsep.join([str(tree)] + [p for p in [env.get("PYTHONPATH")] if p])
+                for name, path in (("design", design), ("one_brick", one)):
+                    out = Path(tmp) / f"out_{label}_{name}"
+                    t = _run_timed([sys.executable, "-m", "brickcraft.cli", "plan", str(path), "--out", str(out)],
+                                   env, tmp)
+                    if r:  # round 0 warms the file cache
+                        times.setdefault((label, name), []).append(t)
+    md = [f"`brickcraft plan DESIGN --out DIR`, median of {repeats} interleaved runs (pictures included); target: "
+          f"{design.stem} at most {PLAN_CLI_TARGET_S:.1f} s above a one-brick design", "",
+          f"| version | {design.stem}: wall (s) | CPU (s) | one brick: wall (s) | CPU (s) | difference, wall (s) "
+          "| CPU (s) | within target |", "|---|---:|---:|---:|---:|---:|---:|---|"]
+    metrics: dict[str, float] = {}
+    for label, _ in variants:
+        d = [statistics.median(x) for x in zip(*times[(label, "design")])]
+        o = [statistics.median(x) for x in zip(*times[(label, "one_brick")])]
+        diff, diff_cpu = d[0] - o[0], d[1] - o[1]
+        ok = diff <= PLAN_CLI_TARGET_S
+        md.append(f"| {label} | {d[0]:.3f} | {d[1]:.3f} | {o[0]:.3f} | {o[1]:.3f} | {diff:.3f} | {diff_cpu:.3f} | "
+                  f"{'yes' if ok else 'no'} |")
+        key = "" if label == "current" else "baseline_"
+        metrics.update({f"{key}plan_cli_s_{design.stem}": d[0], f"{key}plan_cli_s_one_brick": o[0],
+                        f"{key}plan_cli_diff_s": diff, f"{key}plan_cli_diff_cpu_s": diff_cpu,
+                        f"{key}plan_cli_within_target": float(ok)})
+    return "\n".join(md) + "\n", metrics
+
+
 SOLVER_VARIANTS: dict[str, dict[str, Any]] = {
     "dual simplex, no presolve (default)": {},
     "dual simplex, presolve": {"presolve": "on"},
@@ -158,14 +231,26 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--baseline", default=None, help="another stability.py to time beside the current one")
     p.add_argument("--solver-variants", action="store_true",
                    help="only compare HiGHS settings on the stability LP (sizes from --stability-sizes)")
+    p.add_argument("--plan-cli", action="store_true",
+                   help="only time the brickcraft plan command: the castle against a one-brick design")
+    p.add_argument("--plan-cli-baseline", default=None,
+                   help="with --plan-cli: a folder with another version's brickcraft package to time beside")
     a = p.parse_args(argv)
+    if a.plan_cli:
+        md, _ = plan_cli_benchmark(max(a.repeats, 5), baseline_tree=a.plan_cli_baseline)
+        print(md)
+        if a.out:
+            from brickcraft.atomic import atomic_write_text
+
+            atomic_write_text(Path(a.out), md)
+        return 0
     if a.solver_variants:
         print(solver_variants(a.stability_sizes, max(a.repeats, 5) * 8, a.seed))
         return 0
     md, _ = run_benchmark(a.sizes, a.stability_sizes, a.repeats, a.seed, baseline=a.baseline)
     print(md)
     if a.out:
-        from brickcraft.bricks.io import atomic_write_text
+        from brickcraft.atomic import atomic_write_text
 
         atomic_write_text(Path(a.out), md)
     return 0

@@ -11,19 +11,33 @@ from __future__ import annotations
 
 from contextlib import contextmanager
 from dataclasses import dataclass
-from typing import Any, Iterator
+from typing import TYPE_CHECKING, Any, Iterator
 
 import numpy as np
-import scipy.sparse as sp
 
-try:  # private scipy API: guarded, with a public fallback below
-    import scipy.optimize._highspy._core as _hc
+if TYPE_CHECKING:
+    import scipy.sparse as sp
 
-    _HIGHS_OK = all(hasattr(_hc, a) for a in ("_Highs", "HighsLp", "HighsOptions", "HighsModelStatus",
-                                              "MatrixFormat"))
-except ImportError:  # pragma: no cover - older scipy
-    _hc = None
-    _HIGHS_OK = False
+# scipy is imported on the first solve, not with this module: importing scipy.optimize costs about 0.4 s, which
+# commands that never solve an LP (``brickcraft plan --help``, a design that does not load) should not pay.
+_hc: Any = None
+_HIGHS_OK: bool | None = None  # None until _highs() has looked
+
+
+def _highs() -> bool:
+    """Import scipy's HiGHS module once; True when its private API has what the direct path needs."""
+    global _hc, _HIGHS_OK
+    if _HIGHS_OK is None:
+        try:  # private scipy API: guarded, with a public fallback in solve_lp
+            import scipy.optimize._highspy._core as hc
+
+            _hc = hc
+            _HIGHS_OK = all(hasattr(hc, a) for a in ("_Highs", "HighsLp", "HighsOptions", "HighsModelStatus",
+                                                     "MatrixFormat"))
+        except ImportError:  # pragma: no cover - older scipy
+            _HIGHS_OK = False
+    return _HIGHS_OK
+
 
 _OPTIONS = None
 
@@ -61,7 +75,7 @@ def _options():
 def highs_settings(**overrides: Any) -> Iterator[None]:
     """Temporarily change HiGHS options of the direct path (e.g. ``solver="ipm"``, ``presolve="on"``,
     ``simplex_strategy=4``); used by the benchmark to compare settings. Not thread-safe."""
-    if not _HIGHS_OK:
+    if not _highs():
         raise RuntimeError("highs_settings needs scipy's HiGHS module (scipy >= 1.15)")
     o = _options()
     old = {k: getattr(o, k) for k in overrides}
@@ -85,7 +99,7 @@ def solve_lp(cost: np.ndarray, a: sp.csc_matrix, row_lo: np.ndarray, row_hi: np.
         col_lo, col_hi: float[n] variable bounds.
         direct: use the direct HiGHS call when available (False forces ``linprog``; used by tests).
     """
-    if direct and _HIGHS_OK:
+    if direct and _highs():
         return _solve_direct(cost, a, row_lo, row_hi, col_lo, col_hi)
     return _solve_linprog(cost, a, row_lo, row_hi, col_lo, col_hi)
 
@@ -123,6 +137,7 @@ def _solve_direct(cost, a, row_lo, row_hi, col_lo, col_hi) -> LpSolution:
 
 def _solve_linprog(cost, a, row_lo, row_hi, col_lo, col_hi) -> LpSolution:
     """The public ``scipy.optimize.linprog`` path (rows split into equalities and ``<=`` rows)."""
+    import scipy.sparse as sp
     from scipy.optimize import linprog
 
     a = sp.csr_matrix(a)

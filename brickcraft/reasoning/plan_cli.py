@@ -1,19 +1,42 @@
 """``brickcraft plan DESIGN [--skills NAME] [--out DIR]``: plan a design, print the table, write the outputs.
 
 Exit codes: 0 a plan was found; 1 no plan exists (the explanation is printed); 2 bad input (one line).
+
+``--out DIR`` is whole or untouched. The outputs are written into a hidden folder beside DIR
+(``.DIR.plan-tmp-<pid>-<hex>``) and swapped in once complete, so DIR never mixes files of two plans (no step
+pictures left from an earlier, longer plan) and an error leaves DIR as it was (or absent). DIR may be new, empty,
+or an earlier output of this command (only ``plan.json``, ``manual.ldr``, ``stability.png`` and
+``steps/step_NN.png`` in it); a folder holding anything else is refused with exit 2 and left alone, since the
+swap replaces the whole folder. Leftovers of a killed run (the hidden folders, named with their process) are
+removed by the next run into the same DIR.
+
+Heavy modules load only when needed: OpenCV for the pictures, scipy on the first LP (see ``lp_solve``).
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import os
+import re
+import secrets
+import shutil
+import stat
 import sys
 import time
 from pathlib import Path
 
-from brickcraft.bricks.io import DesignError, atomic_write_text, export_ldraw, load_design
+from brickcraft.atomic import FILE_MODE, atomic_write_text
+from brickcraft.bricks.io import DesignError, export_ldraw, load_design
 from brickcraft.reasoning.config import CRITERIA, PlannerConfig
 from brickcraft.reasoning.plan import AssemblyPlan
 from brickcraft.reasoning.planner import PlanningError, plan_assembly
+
+# What ``write_outputs`` puts in a folder; anything else in --out DIR is the user's and makes us refuse.
+OWNED_FILES = ("plan.json", "manual.ldr", "stability.png")
+STEPS_DIR = "steps"
+_STEP_FILE = re.compile(r"^step_\d{2,}\.png$")
+_STAGING = re.compile(r"^\.(?P<name>.+)\.plan-(?:tmp|old)-(?P<pid>\d+)-[0-9a-f]{8}$")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -23,6 +46,10 @@ class _Parser(argparse.ArgumentParser):
 
 class _BadInput(Exception):
     pass
+
+
+class OutputFolderError(ValueError):
+    """``--out DIR`` cannot take the outputs (a file, or a folder with files this command did not write)."""
 
 
 def plan_table(plan: AssemblyPlan) -> str:
@@ -38,18 +65,19 @@ def plan_table(plan: AssemblyPlan) -> str:
 
 
 def write_outputs(plan: AssemblyPlan, out: Path, config: PlannerConfig, pictures: bool = True) -> list[Path]:
-    """Write plan.json, manual.ldr, steps/step_NN.png and stability.png under ``out``."""
-    from brickcraft.reasoning.stability import analyze_stability
-
+    """Write plan.json, manual.ldr, steps/step_NN.png and stability.png under ``out`` (file by file; see
+    :func:`publish_outputs` for the whole-folder swap of ``brickcraft plan --out``)."""
     out.mkdir(parents=True, exist_ok=True)
     files = [out / "plan.json", out / "manual.ldr"]
     atomic_write_text(files[0], plan.dumps() + "\n")
     export_ldraw(plan, files[1])
+    os.chmod(files[1], FILE_MODE)  # export_ldraw's writer may keep mkstemp's 0600
     if pictures:
         from brickcraft.reasoning.draw import save_stability_picture, save_step_picture
+        from brickcraft.reasoning.stability import analyze_stability
 
         for i in range(len(plan.steps)):
-            files.append(save_step_picture(plan, i, out / "steps" / f"step_{i:02d}.png"))
+            files.append(save_step_picture(plan, i, out / STEPS_DIR / f"step_{i:02d}.png"))
         res = analyze_stability(plan.structure, config.contact_models())
         files.append(save_stability_picture(plan.structure, res.stress, out / "stability.png",
                                             f"{plan.structure.name}: max utilization {res.max_utilization:.3f} "
@@ -57,12 +85,114 @@ def write_outputs(plan: AssemblyPlan, out: Path, config: PlannerConfig, pictures
     return files
 
 
+def _debris(name: str) -> bool:
+    """A hidden temporary of one of our files left by a killed writer (``.plan.json.tmp-…``)."""
+    return any(name.startswith(f".{f}.") for f in OWNED_FILES) or name.startswith(".step_")
+
+
+def foreign_entries(out: Path) -> list[str]:
+    """Entries of the folder ``out`` that :func:`write_outputs` does not write (relative names, sorted)."""
+    bad = []
+    for p in sorted(out.iterdir()):
+        if p.is_symlink():
+            bad.append(p.name)
+        elif p.name in OWNED_FILES and p.is_file() or _debris(p.name):
+            continue
+        elif p.name == STEPS_DIR and p.is_dir():
+            bad += [f"{STEPS_DIR}/{q.name}" for q in sorted(p.iterdir())
+                    if q.is_symlink() or not (q.is_file() and (_STEP_FILE.match(q.name) or _debris(q.name)))]
+        else:
+            bad.append(p.name)
+    return bad
+
+
+def check_out_folder(out: Path) -> None:
+    """Raise :class:`OutputFolderError` unless ``out`` is absent, empty, or an earlier plan output."""
+    if not out.exists():
+        return
+    if not out.is_dir():
+        raise OutputFolderError(f"--out {out}: exists and is not a folder")
+    try:
+        foreign = foreign_entries(out)
+    except OSError as exc:
+        raise OutputFolderError(f"--out {out}: cannot list it ({exc.strerror or exc})") from None
+    if foreign:
+        shown = ", ".join(foreign[:3]) + (f" and {len(foreign) - 3} more" if len(foreign) > 3 else "")
+        raise OutputFolderError(f"--out {out}: holds files brickcraft plan did not write ({shown}); it replaces "
+                                f"the whole folder, so give a new or empty folder or an earlier plan output")
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def _sweep_staging(out: Path) -> None:
+    """Remove staging / old folders of ``out`` left by plan runs that no longer exist (killed mid-write)."""
+    with contextlib.suppress(OSError):
+        for p in out.parent.iterdir():
+            m = _STAGING.match(p.name)
+            if m and m["name"] == out.name and int(m["pid"]) != os.getpid() and not _alive(int(m["pid"])):
+                shutil.rmtree(p, ignore_errors=True)
+
+
+def _sibling(out: Path, kind: str) -> Path:
+    return out.with_name(f".{out.name}.plan-{kind}-{os.getpid()}-{secrets.token_hex(4)}")
+
+
+def _swap_in(staging: Path, out: Path) -> None:
+    """Put the complete ``staging`` folder at ``out``, moving an earlier ``out`` aside and deleting it after."""
+    if not out.exists():
+        os.rename(staging, out)
+        return
+    with contextlib.suppress(OSError):  # keep the folder's own mode (the user's choice), not the default
+        os.chmod(staging, stat.S_IMODE(out.stat().st_mode))
+    old = _sibling(out, "old")
+    os.rename(out, old)
+    try:
+        os.rename(staging, out)
+    except BaseException:
+        os.rename(old, out)
+        raise
+    shutil.rmtree(old, ignore_errors=True)
+
+
+def publish_outputs(plan: AssemblyPlan, out: Path, config: PlannerConfig, pictures: bool = True) -> list[Path]:
+    """Write the outputs into a staging folder beside ``out`` and swap it in whole (see the module docstring).
+
+    Raises:
+        OutputFolderError: ``out`` holds files this command did not write (nothing is changed).
+        OSError: the outputs could not be written (``out`` is left as it was, no staging folder remains).
+    """
+    out = Path(os.path.realpath(out))  # a symlink named as --out keeps pointing at the new folder
+    check_out_folder(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    _sweep_staging(out)
+    staging = _sibling(out, "tmp")
+    os.mkdir(staging)  # 0o777 less the umask, as any new folder (mkdtemp would give 0700)
+    try:
+        files = write_outputs(plan, staging, config, pictures)
+        _swap_in(staging, out)
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
+    return [out / f.relative_to(staging) for f in files]
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the ``plan`` command; returns the exit code."""
-    p = _Parser(prog="brickcraft plan", description="Plan the assembly of a brick design.")
+    p = _Parser(prog="brickcraft plan", description="Plan the assembly of a brick design.",
+                epilog="Exit codes: 0 planned, 1 no plan exists, 2 bad input (including an --out folder that holds "
+                       "files this command did not write).")
     p.add_argument("design", help="design file (.yaml/.yml, .ldr/.mpd, .txt BrickGPT, .json StableLego)")
     p.add_argument("--skills", default="paper", help="skill set: paper (default) or general")
-    p.add_argument("--out", default=None, help="folder for plan.json, manual.ldr and pictures")
+    p.add_argument("--out", default=None, help="folder for plan.json, manual.ldr and pictures: new, empty or an "
+                   "earlier plan output; replaced as a whole once every file is written")
     p.add_argument("--disable", action="append", default=[], choices=list(CRITERIA),
                    help="switch a removal criterion off (repeatable)")
     p.add_argument("--no-pictures", action="store_true", help="skip the step and stability pictures")
@@ -71,8 +201,10 @@ def main(argv: list[str] | None = None) -> int:
         if args.skills not in ("paper", "general"):
             raise _BadInput(f"unknown skill set {args.skills!r}; known: paper, general")
         config = PlannerConfig(skills=args.skills, **{c: False for c in args.disable})
+        if args.out:  # before planning, so a refused folder costs nothing and prints no table
+            check_out_folder(Path(os.path.realpath(args.out)))
         structure = load_design(args.design)
-    except (_BadInput, DesignError) as exc:
+    except (_BadInput, DesignError, OutputFolderError) as exc:
         print(f"brickcraft plan: error: {exc}".splitlines()[0], file=sys.stderr)
         return 2
     t0 = time.perf_counter()
@@ -86,9 +218,12 @@ def main(argv: list[str] | None = None) -> int:
     print(plan_table(plan))
     if args.out:
         try:
-            files = write_outputs(plan, Path(args.out), config, pictures=not args.no_pictures)
+            files = publish_outputs(plan, Path(args.out), config, pictures=not args.no_pictures)
+        except OutputFolderError as exc:  # changed since the check above (another process wrote there)
+            print(f"brickcraft plan: error: {exc}", file=sys.stderr)
+            return 2
         except OSError as exc:
-            print(f"brickcraft plan: error: cannot write outputs: {exc}", file=sys.stderr)
+            print(f"brickcraft plan: error: cannot write outputs under {args.out}: {exc}", file=sys.stderr)
             return 2
         print(f"wrote {len(files)} files under {args.out} (plan.json, manual.ldr"
               f"{', steps/*.png, stability.png' if not args.no_pictures else ''})")

@@ -15,8 +15,6 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-import scipy.sparse as sp
-from scipy.sparse.csgraph import connected_components
 
 from brickcraft.bricks.model import Structure
 from brickcraft.reasoning.config import PlannerConfig, brick_boxes_m, camera_world
@@ -117,6 +115,9 @@ class _Search:
         """Prune with a necessary condition: in the reference graph (edge r -> b when b may be placed relative
         to r) restricted to the state, one brick on the baseplate must reach every other. That holds iff the
         graph has a single source strongly connected component and it contains a layer-0 brick."""
+        import scipy.sparse as sp  # lazily: importing the planner must not load scipy (see lp_solve)
+        from scipy.sparse.csgraph import connected_components
+
         inside = np.array([(mask >> i) & 1 for i in range(len(self.boxes))], dtype=bool)
         keep = inside[self.edge_src] & inside[self.edge_dst]
         idx = np.nonzero(inside)[0]
@@ -205,6 +206,9 @@ def _check_precedence_cycles(search: _Search) -> None:
         dst += [b] * len(blk)
     if not src:
         return
+    import scipy.sparse as sp  # lazily, see _Search._may_finish
+    from scipy.sparse.csgraph import connected_components
+
     g = sp.coo_matrix((np.ones(len(src)), (src, dst)), shape=(n, n))
     ncomp, label = connected_components(g, directed=True, connection="strong")
     sizes = np.bincount(label, minlength=ncomp)

@@ -32,8 +32,6 @@ from dataclasses import dataclass, field
 from typing import Mapping
 
 import numpy as np
-import scipy.sparse as sp
-from scipy.sparse.csgraph import connected_components
 
 from brickcraft.bricks.model import Structure
 from brickcraft.reasoning.lp_solve import solve_lp
@@ -165,6 +163,9 @@ def _topology(structure: Structure, models: Mapping[str, ContactModel], g: float
 def _build_topology(structure: Structure, models: Mapping[str, ContactModel], g: float,
                     press_n: Mapping[str, float] | None) -> _Topology:
     """Uncached :func:`_topology`."""
+    import scipy.sparse as sp  # lazily: importing this module (for ContactModel, G) must not load scipy
+    from scipy.sparse.csgraph import connected_components
+
     bricks = structure.bricks
     n = len(bricks)
     lower, upper, rects = _joints(structure)
@@ -253,6 +254,8 @@ def analyze_stability(structure: Structure, models: Mapping[str, ContactModel] |
     if not tp.grounded.all():
         stress = {b.id: (0.0 if tp.grounded[i] else math.inf) for i, b in enumerate(bricks)}
         return StabilityResult(False, math.inf, stress, "floating", solve_s=time.perf_counter() - t0)
+    import scipy.sparse as sp  # lazily, see _build_topology
+
     nc, nj = tp.nc, tp.nj
     if verdict_only:
         # v fixed at 1 + tol: its columns move to the right-hand side; 0 <= p <= 2 K T (1 + tol)
