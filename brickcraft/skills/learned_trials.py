@@ -15,7 +15,7 @@ import time
 from dataclasses import asdict
 from typing import Any, Callable
 
-from brickcraft.skills.learned import LearnedConfig, LearnedPolicy, load_learned_policy
+from brickcraft.skills.learned import LearnedConfig, LearnedPolicy, load_learned_policy, set_config_key
 
 
 def run_learned_trials(make_policy: Callable[[], LearnedPolicy], eval_dir: str = "designs/eval",
@@ -67,16 +67,20 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--seed", type=int, default=1000)
     ap.add_argument("--out", default="", help="write the rows and a summary as JSON here")
     ap.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE",
-                    help="LearnedConfig overrides, e.g. execute_steps=4 force_guard=false")
+                    help="LearnedConfig overrides by dotted key, e.g. sampler.execute_steps=4 "
+                         "rules.force_guard.enabled=false")
     a = ap.parse_args(argv)
     cfg = LearnedConfig(checkpoint=a.checkpoint, preset=a.preset, overlay=a.overlay)
     for item in a.set:
         import yaml
 
         key, sep, value = item.partition("=")
-        if not sep or not hasattr(cfg, key):
-            ap.error(f"--set {item!r}: expected KEY=VALUE with KEY a LearnedConfig field")
-        setattr(cfg, key, yaml.safe_load(value))
+        if not sep:
+            ap.error(f"--set {item!r}: expected KEY=VALUE")
+        try:
+            set_config_key(cfg, key, yaml.safe_load(value))
+        except (KeyError, ValueError) as exc:
+            ap.error(f"--set {item!r}: {exc}")
     load_learned_policy(cfg)  # fail fast on a bad checkpoint
     rows = run_learned_trials(lambda: load_learned_policy(LearnedConfig(**asdict(cfg))), split=a.split,
                               skills=a.skills, per_case=a.per_case, seed=a.seed, limit=a.limit)

@@ -4,8 +4,11 @@ from __future__ import annotations
 
 from dataclasses import asdict
 
+from brickcraft.engine.codec import register_dataclass
 from brickcraft.engine.stage import Stage, register
 from brickcraft.skills.pick import PickConfig
+
+register_dataclass("skills.PickConfig", PickConfig)  # the cacheable pick.pose output
 from brickcraft.skills.scripted import ScriptedConfig, ScriptedExpert
 
 
@@ -36,6 +39,7 @@ class ScriptedPolicyStage(Stage):
 
 # -- learned skill: closed-loop diffusion policies and their training ---------------------------------------------
 import dataclasses as _dc  # noqa: E402
+from pathlib import Path  # noqa: E402
 from typing import Any  # noqa: E402
 
 from brickcraft.data.store import EpisodeStore  # noqa: E402
@@ -45,20 +49,30 @@ from brickcraft.skills.train_stage import TrainSettings, train_from_store  # noq
 
 @_dc.dataclass
 class LearnedStageConfig(LearnedConfig):
-    """``LearnedConfig`` plus ``policy``: nested overrides of the preset the checkpoint must match."""
+    """``LearnedConfig`` plus ``policy``: nested overrides of the preset the checkpoint must match.
+
+    Recipe keys: the flat perception / handover keys, ``sampler.<key>``, ``signals.<key>`` and
+    ``rules.<rule>.<key>`` (stages/policy/diffusion.yaml lists them all).
+    """
 
     policy: dict = _dc.field(default_factory=dict)
 
 
+def _repo_path(path: str) -> Path:
+    from brickcraft.skills.learned import resolve_repo_path
+
+    return resolve_repo_path(path)
+
+
 def _learned_stage(ctx: Any, c: LearnedStageConfig) -> dict[str, Any]:
-    fields = {f.name for f in _dc.fields(LearnedConfig)}
-    lc = LearnedConfig(**{k: v for k, v in _dc.asdict(c).items() if k in fields})
+    # the nested groups (sampler, signals, rules) pass over as they are: already checked dataclasses
+    lc = LearnedConfig(**{f.name: getattr(c, f.name) for f in _dc.fields(LearnedConfig)})
     pol = load_learned_policy(lc, dict(c.policy) or None)
     log = getattr(ctx, "log", None)
     if log is not None:
         extra = getattr(pol.policy, "checkpoint_extra", {}) or {}
-        log.info("learned policy %s (%s, step %s, overlay %s)", lc.checkpoint, pol.variant, extra.get("step"),
-                 extra.get("overlay"))
+        log.info("learned policy %s (%s, step %s, overlay %s); controller rules: %s", lc.checkpoint, pol.variant,
+                 extra.get("step"), extra.get("overlay"), ", ".join(pol.controller.names))
     return {"policy": pol}
 
 
@@ -66,10 +80,16 @@ def _learned_stage(ctx: Any, c: LearnedStageConfig) -> dict[str, Any]:
 class DiffusionPolicyStage(Stage):
     """The tau-conditioned diffusion policy (BrickCraft) from a checkpoint, as a closed-loop runner policy."""
 
-    version = "1"
+    version = "2"  # 2: nested config groups (sampler, signals, rules.<rule>) instead of one flat list
     outputs = {"policy": LearnedPolicy}
     cacheable = False
     Config = LearnedStageConfig
+    input_files = {"checkpoint": "file", "segmenter_checkpoint": "file"}
+
+    @classmethod
+    def resolve_input(cls, key: str, value: str) -> Path:
+        """As given when it exists, else relative to the repository root (as the stage itself looks)."""
+        return _repo_path(value)
 
     def run(self, ctx):
         return _learned_stage(ctx, self.config)
@@ -139,6 +159,12 @@ class BenchPolicyStage(Stage):
     inputs = {}
     outputs = {"results": list}
     cacheable = False
+    input_files = {"checkpoint": "file"}
+
+    @classmethod
+    def resolve_input(cls, key: str, value: str) -> Path:
+        """As given when it exists, else relative to the repository root (as the stage itself looks)."""
+        return _repo_path(value)
 
     @_dc.dataclass
     class Config:

@@ -1,4 +1,6 @@
-"""The learned-skill plumbing: closed-loop adapter in a real world, the train stage, checkpoint/recipe checks."""
+"""The learned-skill plumbing: closed-loop adapter in a real world, the train stage, checkpoint/recipe checks.
+
+The controller rules themselves are tested one by one in test_controller_*.py; here they run inside ``act``."""
 
 from __future__ import annotations
 
@@ -8,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
+from controller_helpers import proprio as make_proprio
 
 from brickcraft.data.store import EpisodeStore
 from brickcraft.engine.context import make_context
@@ -15,6 +18,7 @@ from brickcraft.sim.execute import PerceptionError
 from brickcraft.sim.world import Action
 from brickcraft.skills.diffusion import CheckpointConfigMismatch, DiffusionPolicy, read_checkpoint
 from brickcraft.skills.learned import LearnedConfig, LearnedPolicy, expected_policy_config, load_learned_policy
+from brickcraft.skills.proprio import PROPRIO_SLICES
 from brickcraft.skills.stages import DiffusionPolicyStage, GIDPPolicyStage, TrainDiffusionStage
 
 IMG = 24
@@ -38,7 +42,7 @@ def _synthetic_store(root: Path, episodes: int = 2, steps: int = 12) -> EpisodeS
     for ep in range(episodes):
         img = rng.integers(0, 255, (steps, IMG, IMG, 3), dtype=np.uint8)
         proprio = rng.normal(0, 0.01, (steps, 11)).astype(np.float32)
-        proprio[:, 3:7] = [1.0, 0.0, 0.0, 0.0]
+        proprio[:, PROPRIO_SLICES["ee_quat_xyzw"]] = [1.0, 0.0, 0.0, 0.0]
         action = np.c_[np.linspace(0.3, 0.35, steps)[:, None].repeat(3, 1), np.zeros(steps),
                        np.ones(steps)].astype(np.float32)
         store.write_episode(ep, {"ws_rgb": img, "wrist_rgb": img[:, ::-1].copy(), "proprio": proprio,
@@ -118,7 +122,8 @@ def test_adapter_runs_closed_loop_until_the_cycle_limit(tmp_path):
         pol = DiffusionPolicy(expected_policy_config("small", TINY))
         pol.fit_normalizers(actions, np.c_[actions[:, :3], np.tile([1, 0, 0, 0], (40, 1)), rng.normal(size=(40, 4))])
         path = pol.save_checkpoint(tmp_path / "untrained.pt", {"overlay": "dim"})
-        learned = load_learned_policy(LearnedConfig(checkpoint=str(path), max_cycles=10), TINY)
+        learned = load_learned_policy(LearnedConfig(checkpoint=str(path), rules={"termination": {"max_cycles": 10}}),
+                                      TINY)
         learned.reset(step, world)
         assert learned.grounding is not None and learned.grounding.ok
         cycles = 0
@@ -143,10 +148,11 @@ def test_adapter_runs_closed_loop_until_the_cycle_limit(tmp_path):
 
 
 class _FakeObs:
-    def __init__(self, z: float, fz: float = 0.0):
+    def __init__(self, z: float, fz: float = 0.0, opening: float = 0.01, frames: bool = True):
         rgb = np.zeros((IMG, IMG, 3), np.uint8)
-        self.frames = {"workspace": type("F", (), {"rgb": rgb})(), "wrist": type("F", (), {"rgb": rgb})()}
-        p = np.r_[0.3, 0.0, z, 1, 0, 0, 0, 0.01, 0, 0, fz]
+        self.frames = {"workspace": type("F", (), {"rgb": rgb})(), "wrist": type("F", (), {"rgb": rgb})()} \
+            if frames else {}
+        p = make_proprio(z=z, fz=fz, opening=opening, xy=(0.3, 0.0)).raw
         self.proprio = type("P", (), {"as_array": lambda self_: p})()
 
 
@@ -163,19 +169,33 @@ class _ScriptedNet:
         assert obs["ws_rgb"].shape[0] == 2 and "goal_rgb" in obs and "tau" not in obs
         return self.chunks.pop(0)
 
+    def predict_action_samples(self, obs, k, seed=None, noise_scale=1.0):
+        return np.stack([self.predict_action(obs, seed)] * k)
 
-def test_done_after_release_and_retreat():
+
+def _started(lp: LearnedPolicy) -> LearnedPolicy:
+    """``lp`` as after a grounded ``reset`` (GI-DP: only the goal image), without a world."""
+    from controller_helpers import context
+
+    lp.history.reset(goal_rgb=np.zeros((IMG, IMG, 3), np.uint8))
+    lp.controller.reset(context(), yaw_rad=0.0)
+    lp._grounded = True
+    return lp
+
+
+def test_act_runs_the_rules_and_ends_after_release_and_retreat():
     closed = np.tile([0.3, 0.0, 0.1, 0.0, 1.0], (8, 1))
     opened = np.tile([0.3, 0.0, 0.1, 0.0, 0.0], (8, 1))
-    lp = LearnedPolicy(_ScriptedNet([closed, opened, opened]),  # termination only: no controller shaping
-                       LearnedConfig(retreat_m=0.02, retreat_cycles=50, samples=1, max_step_m=0, contact_press=False,
-                                     noise_scale_xy=1.0, press_timeout=0))
-    lp.history.reset(goal_rgb=np.zeros((IMG, IMG, 3), np.uint8))
-    lp._queue.clear()
-    lp._grounded, lp.phase = True, "approach"
+    only_termination = {name: {"enabled": False} for name in ("grasp_loss", "release_latch", "hold_until_contact",
+                                                              "press_timeout", "velocity_limit", "slow_zone",
+                                                              "contact_press", "force_guard", "guarded_move")}
+    lp = _started(LearnedPolicy(_ScriptedNet([closed, opened, opened]), LearnedConfig(
+        sampler={"samples": 1, "noise_scale_xy": 1.0},
+        rules={**only_termination, "termination": {"retreat_m": 0.02, "retreat_cycles": 50}})))
+    assert lp.controller.names == ("termination",)
     for _ in range(8):
         lp.act(_FakeObs(0.10, fz=12.0))
-    assert lp.phase == "press" and not lp.done
+    assert lp.phase == "press" and not lp.done and lp.cycles == 8
     lp.act(_FakeObs(0.10))  # first open command: the release
     assert lp.phase == "release" and not lp.done
     for z in (0.105, 0.11, 0.115):
@@ -183,6 +203,19 @@ def test_done_after_release_and_retreat():
         assert lp.phase == "retreat" and not lp.done
     lp.act(_FakeObs(0.121))  # 2 cm above the release height
     assert lp.done
+    with pytest.raises(RuntimeError, match="after done"):
+        lp.act(_FakeObs(0.13))
+
+
+def test_act_applies_the_default_rules_to_the_network_command():
+    # a chunk that jumps 5 cm down and votes to open in free air: velocity limit, hold-until-contact and the
+    # guarded move shape it before the arm sees it
+    chunk = np.tile([0.3, 0.0, 0.05, 0.0, 0.2], (8, 1))
+    lp = _started(LearnedPolicy(_ScriptedNet([chunk]), LearnedConfig()))
+    a = lp.act(_FakeObs(0.3))
+    assert np.allclose(a.pos_m, [0.3, 0.0, 0.29]) and a.gripper == 1.0 and a.max_push_n == 12.0
+    assert lp.rule_counts["velocity_limit"] == 1 and lp.rule_counts["hold_until_contact"] == 1
+    assert lp.phase == "approach" and not lp.done
 
 
 def test_handover_carries_the_picked_brick_above_the_target_then_grounds(tmp_path):
@@ -206,7 +239,7 @@ def test_handover_carries_the_picked_brick_above_the_target_then_grounds(tmp_pat
         pol = DiffusionPolicy(expected_policy_config("small", TINY))
         a = np.c_[np.zeros((30, 3)), np.zeros(30), np.ones(30)]  # relative frame: stay where it is
         pol.fit_normalizers(a, np.c_[np.tile(ee0, (30, 1)), np.tile([1, 0, 0, 0], (30, 1)), np.zeros((30, 4))])
-        learned = LearnedPolicy(pol, LearnedConfig(max_cycles=2))
+        learned = LearnedPolicy(pol, LearnedConfig(rules={"termination": {"max_cycles": 2}}))
         learned.reset(step, world)
         assert learned.phase == "lift" and learned.grounding is None  # grounding waits for the carry
         assert learned.carrying
@@ -224,28 +257,6 @@ def test_handover_carries_the_picked_brick_above_the_target_then_grounds(tmp_pat
         world.close()
 
 
-def test_force_guard_holds_the_press_height_once_the_wrist_feels_the_studs():
-    pol = DiffusionPolicy(expected_policy_config("small", TINY))
-    learned = LearnedPolicy(pol, LearnedConfig(press_force_n=10.0))
-
-    def step(z_cmd, force_z, grip=1.0):
-        a = Action(np.array([0.4, 0.0, z_cmd]), 0.0, grip)
-        learned._guard(a, np.r_[0.4, 0.0, 0.1, 0, 0, 0, 1, 1.0, 0, 0, force_z])
-        return a.pos_m[2]
-
-    assert step(0.100, 2.0) == pytest.approx(0.100)   # free motion: untouched
-    assert step(0.097, 14.0) == pytest.approx(0.097)  # a one-cycle spike (inertia of a fast move): not contact
-    assert step(0.095, 6.0) == pytest.approx(0.095)   # below the threshold
-    assert step(0.092, 12.0) == pytest.approx(0.092)  # contact begins ...
-    assert step(0.090, 12.5) == pytest.approx(0.095)  # ... sustained: no lower than the command before it
-    assert step(0.080, 13.0) == pytest.approx(0.095) and learned.guarded_cycles == 2
-    assert step(0.120, 0.0, grip=0.0) == pytest.approx(0.120)  # rising after the release is free
-    off = LearnedPolicy(pol, LearnedConfig(force_guard=False))
-    a = Action(np.array([0.4, 0.0, 0.05]), 0.0, 1.0)
-    off._guard(a, np.r_[0.4, 0.0, 0.1, 0, 0, 0, 1, 1.0, 0, 0, 50.0])
-    assert a.pos_m[2] == pytest.approx(0.05)
-
-
 def test_committed_checkpoint_matches_the_default_stage_config():
     """The shipped policy loads under stages/policy/diffusion.yaml's defaults (preset, overlay) and acts."""
     import yaml
@@ -253,136 +264,24 @@ def test_committed_checkpoint_matches_the_default_stage_config():
     from brickcraft.skills.learned import _REPO_ROOT
 
     stage = yaml.safe_load((_REPO_ROOT / "stages/policy/diffusion.yaml").read_text())
-    cfg = LearnedConfig(**{k: v for k, v in stage.items() if k not in ("_stage_", "policy")})
+    cfg = LearnedConfig(**{k: v for k, v in stage.items() if k not in ("_stage_", "policy")})  # nested as in YAML
     learned = load_learned_policy(cfg)
+    assert learned.controller.names[-1] == "termination" and len(learned.controller.names) == 10
     pc = learned.policy.config
     assert pc.variant == "brickcraft" and pc.action_frame == "relative" and pc.encoder.name == "small"
     extra = learned.policy.checkpoint_extra
     assert "recipes/train.yaml" in extra["command"] and extra["overlay"] == "dim" and extra["step"] > 0
 
 
-def test_velocity_limit_and_contact_press():
-    pol = DiffusionPolicy(expected_policy_config("small", TINY))
-    learned = LearnedPolicy(pol, LearnedConfig(max_step_m=0.01, contact_n=3.0, press_force_n=10.0,
-                                               press_step_m=0.001, max_press_m=0.002, guard_cycles=2))
-    ee = np.array([0.4, 0.0, 0.1])
-
-    def proprio(force_z):
-        return np.r_[ee, 0, 0, 0, 1, 1.0, 0, 0, force_z]
-
-    a = Action(ee + np.array([0.0, 0.0, -0.025]), 0.0, 1.0)
-    learned._limit_step(a, proprio(0.0))
-    assert np.allclose(a.pos_m, ee + [0, 0, -0.01]) and learned.limited_cycles == 1  # a 25 mm jump becomes 10 mm
-    for force, want in ((5.0, 0.1), (5.0, 0.099)):  # the second cycle in contact: holding becomes a 1 mm push
-        a = Action(ee.copy(), 0.0, 1.0)
-        learned._contact(a, proprio(force))
-        assert a.pos_m[2] == pytest.approx(want)
-    a = Action(ee + np.array([0.0, 0.0, -0.01]), 0.0, 1.0)
-    learned._contact(a, proprio(5.0))
-    assert a.pos_m[2] == pytest.approx(0.098)  # a deep push is bounded to max_press_m
-    a = Action(ee.copy(), 0.0, 1.0)
-    learned._contact(a, proprio(12.0))
-    assert a.pos_m[2] == pytest.approx(0.1)  # enough force: holding stays holding
-    a = Action(ee + np.array([0.0, 0.0, 0.02]), 0.0, 1.0)
-    learned._contact(a, proprio(5.0))
-    assert a.pos_m[2] == pytest.approx(0.12)  # lifting is the policy's call
-
-
-def test_lateral_compliance_and_guarded_move_in_contact():
-    pol = DiffusionPolicy(expected_policy_config("small", TINY))
-    with pytest.raises(ValueError, match="contact_xy"):
-        LearnedPolicy(pol, LearnedConfig(contact_xy="stiff"))
-    learned = LearnedPolicy(pol, LearnedConfig(contact_xy="follow", max_push_n=10.0, contact_n=3.0, guard_cycles=2))
-    ee = np.array([0.4, 0.0, 0.1])
-    proprio = np.r_[ee, 0, 0, 0, 1, 1.0, 0, 0, 5.0]
-    off = ee + np.array([0.002, -0.001, -0.001])
-    a = Action(off.copy(), 0.0, 1.0)
-    learned._contact(a, proprio)
-    assert np.allclose(a.pos_m[:2], off[:2])  # one cycle of force is not contact yet
-    a = Action(off.copy(), 0.0, 1.0)
-    learned._contact(a, proprio)
-    assert np.allclose(a.pos_m[:2], ee[:2])  # in contact: x/y follow the end-effector
-    learned._guarded_move(a)
-    assert a.max_push_n == 10.0
-    opened = Action(off.copy(), 0.0, 0.0)
-    learned._guarded_move(opened)
-    assert opened.max_push_n == 0.0  # releasing: no guarded move
-
-
-def test_planned_contact_slow_zone_bounds_the_touch_down():
-    from brickcraft.bricks.library import get_brick_type
-    from brickcraft.bricks.model import Brick
-    from brickcraft.sim.geometry import STUD_HEIGHT_M, brick_pose_m
-    from brickcraft.skills.learned import planned_contact_ee_z
-    from brickcraft.skills.pick import PickConfig
-
-    pol = DiffusionPolicy(expected_policy_config("small", TINY))
-    with pytest.raises(ValueError, match="slow_zone_m"):
-        LearnedPolicy(pol, LearnedConfig(slow_zone_m=-0.01))
-    tgt = Brick("t", get_brick_type("duplo_2x2"), (3, 1, 4), 0)
-    step = type("S", (), {"tgt": tgt})()
-    z0 = planned_contact_ee_z(step)
-    seated = float(brick_pose_m(tgt, (5, 7))[0][2])  # the structure's horizontal placement does not matter
-    assert z0 == pytest.approx(seated + STUD_HEIGHT_M + PickConfig().grasp_z_offset_m)
-    learned = LearnedPolicy(pol, LearnedConfig(slow_zone_m=0.008, slow_step_m=0.0015, max_step_m=0.01))
-    learned._contact_z = z0
-
-    def cmd(z_ee, z_cmd, grip=1.0):
-        a = Action(np.array([0.4, 0.0, z_cmd]), 0.0, grip)
-        learned._slow_zone(a, np.r_[0.4, 0.0, z_ee, 0, 0, 0, 1, 1.0, 0, 0, 0.0])
-        return a.pos_m[2]
-
-    assert cmd(z0 + 0.05, z0 + 0.04) == pytest.approx(z0 + 0.04)  # far above: the policy's speed
-    assert cmd(z0 + 0.004, z0 - 0.01) == pytest.approx(z0 + 0.0025)  # in the zone: 1.5 mm per cycle
-    assert cmd(z0 + 0.012, z0) == pytest.approx(z0 + 0.008 - 0.0015)  # entering: stops just inside the zone
-    assert cmd(z0 + 0.004, z0 + 0.02) == pytest.approx(z0 + 0.02)  # rising is free
-    assert learned.slowed_cycles == 2
-
-
-def test_release_latch_after_contact():
-    pol = DiffusionPolicy(expected_policy_config("small", TINY))
-    with pytest.raises(ValueError, match="release_below"):
-        LearnedPolicy(pol, LearnedConfig(release_below=1.0))
-    learned = LearnedPolicy(pol, LearnedConfig(release_below=0.9, contact_n=3.0, guard_cycles=2))
-
-    def grip(g, fz):
-        a = Action(np.array([0.4, 0.0, 0.1]), 0.0, g)
-        learned._latch_release(a, np.r_[0.4, 0.0, 0.1, 0, 0, 0, 1, 1.0, 0, 0, fz])
-        learned._update_phase(a, np.r_[0.4, 0.0, 0.1, 0, 0, 0, 1, 1.0, 0, 0, fz])
-        return a.gripper
-
-    assert grip(0.8, 0.0) == pytest.approx(0.8)  # before any contact a 0.8 still holds
-    assert grip(1.0, 5.0) == 1.0 and grip(0.95, 5.0) == pytest.approx(0.95)  # in contact, closed
-    assert grip(0.6, 1.0) == 0.0  # a hesitant vote after contact is the release ...
-    assert learned.phase == "release" and grip(1.0, 0.0) == 0.0  # ... and stays open
-    learned = LearnedPolicy(pol, LearnedConfig(release_below=0.9, hold_until_contact=True, contact_n=3.0,
-                                               guard_cycles=2))
-    assert grip(0.2, 0.0) == 1.0 and learned.held_open_cycles == 1  # no release in free air
-    assert learned.phase != "release"
-    grip(1.0, 5.0), grip(1.0, 5.0)
-    assert grip(0.2, 5.0) == 0.0 and learned.phase == "release"  # after the touch it opens
-
-
-def test_grasp_loss_ends_the_skill_with_the_hand_open():
-    class _Obs:
-        def __init__(self, opening):
-            self.frames = {}
-            self.proprio = type("P", (), {"as_array": lambda s: np.r_[0.4, 0.0, 0.1, 0, 0, 0, 1, opening, 0, 0, 0]})()
-
-    pol = DiffusionPolicy(expected_policy_config("small", TINY))
-    learned = LearnedPolicy(pol, LearnedConfig(loss_opening_m=0.005))
-    assert not learned._lost_brick(_Obs(0.031).proprio.as_array())  # the first cycle: the held width
-    assert not learned._lost_brick(_Obs(0.029).proprio.as_array())  # pads settling
-    assert learned._lost_brick(_Obs(0.012).proprio.as_array())      # closing on nothing
-    learned._released_at = 3
-    assert not learned._lost_brick(_Obs(0.0).proprio.as_array())    # after the release closing is no loss
-    learned._grounded, learned._released_at, learned._yaw_cmd = True, None, 0.7
-    a = learned.act(_Obs(0.0))  # act() ends the skill at once, holding the pose with the gripper open
-    assert learned.done and learned.aborted and learned.phase == "lost"
-    assert a.gripper == 0.0 and a.yaw_rad == pytest.approx(0.7) and np.allclose(a.pos_m, [0.4, 0.0, 0.1])
-    off = LearnedPolicy(pol, LearnedConfig(abort_on_loss=False))
-    off._lost_brick(_Obs(0.031).proprio.as_array())
-    assert not off._lost_brick(_Obs(0.0).proprio.as_array())
+def test_grasp_loss_in_act_ends_the_skill_before_the_network_runs():
+    lp = _started(LearnedPolicy(_ScriptedNet([]), LearnedConfig()))  # no chunk: any network call would fail
+    lp.controller.state.yaw_cmd = 0.7
+    assert lp.controller.preempt(make_proprio(opening=0.031)) is None  # the first learned cycle: the held width
+    a = lp.act(_FakeObs(0.1, opening=0.0, frames=False))  # closing on nothing: no views, no grounding needed
+    assert lp.done and lp.aborted and lp.phase == "lost" and lp.cycles == 0
+    assert a.gripper == 0.0 and a.yaw_rad == pytest.approx(0.7) and np.allclose(a.pos_m, [0.3, 0.0, 0.1])
+    off = _started(LearnedPolicy(_ScriptedNet([]), LearnedConfig(rules={"grasp_loss": {"enabled": False}})))
+    assert "grasp_loss" not in off.controller.names and off.controller.preempt(make_proprio(opening=0.0)) is None
 
 
 def test_grounding_falls_back_to_the_second_segmenter():
@@ -449,26 +348,9 @@ def test_sampling_temperature_reaches_the_sampler_per_action_dimension(monkeypat
         return np.stack([np.full((8, 5), float(i)) for i in range(k)])
 
     monkeypatch.setattr(pol, "predict_action_samples", fake_samples)
-    chunk = LearnedPolicy(pol, LearnedConfig(samples=3, noise_scale_xy=0.5))._predict({})
+    chunk = LearnedPolicy(pol, LearnedConfig(sampler={"samples": 3, "noise_scale_xy": 0.5}))._predict({})
     assert seen[-1] == (3, [0.5, 0.5, 1.0, 1.0, 1.0]) and np.allclose(chunk, 1.0)  # per-step median of 0, 1, 2
-    LearnedPolicy(pol, LearnedConfig(samples=1, noise_scale=0.0, noise_scale_xy=0.0))._predict({})
+    LearnedPolicy(pol, LearnedConfig(sampler={"samples": 1, "noise_scale": 0.0, "noise_scale_xy": 0.0}))._predict({})
     assert seen[-1] == (1, [0.0] * 5)  # one cold sample still goes through the scaled sampler
 
 
-def test_press_timeout_releases_after_a_sustained_full_press():
-    pol = DiffusionPolicy(expected_policy_config("small", TINY))
-    learned = LearnedPolicy(pol, LearnedConfig(press_timeout=3, press_force_n=10.0))
-
-    def grip(force_z, g=1.0):
-        a = Action(np.array([0.4, 0.0, 0.1]), 0.0, g)
-        learned._press_timeout(a, np.r_[0.4, 0.0, 0.1, 0, 0, 0, 1, 1.0, 0, 0, force_z])
-        return a.gripper
-
-    assert [grip(12.0), grip(12.0), grip(5.0)] == [1.0, 1.0, 1.0]   # an interrupted press starts over
-    assert [grip(12.0) for _ in range(4)] == [1.0, 1.0, 1.0, 0.0]  # the fourth full-press cycle releases
-    assert learned.timeout_releases == 1
-    off = LearnedPolicy(pol, LearnedConfig(press_timeout=0))
-    a = Action(np.array([0.4, 0.0, 0.1]), 0.0, 1.0)
-    for _ in range(20):
-        off._press_timeout(a, np.r_[0.4, 0.0, 0.1, 0, 0, 0, 1, 1.0, 0, 0, 30.0])
-    assert a.gripper == 1.0

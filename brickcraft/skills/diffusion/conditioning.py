@@ -13,7 +13,9 @@ import numpy as np
 import torch
 from torch import nn
 
-from .config import RAW_PROPRIO_DIM, DiffusionPolicyConfig, TauConfig
+from brickcraft.skills.proprio import ProprioView
+
+from .config import DiffusionPolicyConfig, TauConfig
 from .encoders import ImageEncoder
 
 TAU_DIM = 6
@@ -27,16 +29,14 @@ def quat_xyzw_to_yaw(quat: np.ndarray) -> np.ndarray:
 
 
 def proprio_features(raw: np.ndarray, rotation: str = "yaw") -> np.ndarray:
-    """Raw proprio ``float[..., 11]`` -> network features ``float32[..., 9 or 11]``.
+    """Raw proprio ``float[..., 11]`` (:data:`~brickcraft.skills.proprio.PROPRIO_LAYOUT`) -> network
+    features ``float32[..., 9 or 11]``.
 
-    Raw layout: ee_pos_m(3), ee_quat_xyzw(4), gripper(1), wrist_force_N(3). ``yaw`` replaces the quaternion by
-    (sin yaw, cos yaw) (no double-cover ambiguity); ``quat`` keeps it (sign-canonicalised to w >= 0).
+    ``yaw`` replaces the quaternion by (sin yaw, cos yaw) (no double-cover ambiguity); ``quat`` keeps it
+    (sign-canonicalised to w >= 0). Position, gripper opening and wrist force pass through in that order.
     """
-    raw = np.asarray(raw, dtype=np.float64)
-    if raw.shape[-1] != RAW_PROPRIO_DIM:
-        raise ValueError(f"proprio must have {RAW_PROPRIO_DIM} values per step (ee_pos 3, ee_quat_xyzw 4, "
-                         f"gripper 1, wrist_force 3), got shape {raw.shape}")
-    pos, quat, rest = raw[..., :3], raw[..., 3:7], raw[..., 7:]
+    p = ProprioView(np.asarray(raw, dtype=np.float64))  # raises on a wrong width
+    quat = p.ee_quat_xyzw
     if rotation == "yaw":
         yaw = quat_xyzw_to_yaw(quat)
         rot = np.stack([np.sin(yaw), np.cos(yaw)], axis=-1)
@@ -44,7 +44,8 @@ def proprio_features(raw: np.ndarray, rotation: str = "yaw") -> np.ndarray:
         rot = np.where(quat[..., 3:4] < 0, -quat, quat)
     else:
         raise ValueError(f"proprio rotation must be 'yaw' or 'quat', got {rotation!r}")
-    return np.concatenate([pos, rot, rest], axis=-1).astype(np.float32)
+    parts = [p.ee_pos_m, rot, p.field("gripper_opening_m"), p.wrist_force_n]
+    return np.concatenate(parts, axis=-1).astype(np.float32)
 
 
 class TauEncoder(nn.Module):

@@ -13,12 +13,12 @@ import json
 from dataclasses import dataclass, field
 from typing import Any
 
+from brickcraft.skills.proprio import RAW_PROPRIO_DIM
+
 VARIANTS = ("brickcraft", "gi_dp")
 ENCODERS = ("small", "resnet18")
 PROPRIO_ROTATIONS = ("yaw", "quat")
 ACTION_FRAMES = ("relative", "absolute")
-RAW_PROPRIO_DIM = 11
-"""Raw proprio layout: ee_pos_m(3), ee_quat_xyzw(4), gripper(1), wrist_force_N(3)."""
 
 
 @dataclass

@@ -10,6 +10,8 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
+from brickcraft.skills.proprio import ProprioView
+
 from .conditioning import ObservationConditioner, proprio_features, quat_xyzw_to_yaw
 from .config import DiffusionPolicyConfig
 from .ema import EMA
@@ -62,8 +64,8 @@ class DiffusionPolicy(nn.Module):
     @staticmethod
     def _base_pose(proprio_raw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """EE position ``float[..., 3]`` and yaw ``float[...]`` (rad) of raw proprio ``float[..., 11]``."""
-        p = np.asarray(proprio_raw, dtype=np.float64)
-        return p[..., :3], quat_xyzw_to_yaw(p[..., 3:7])
+        p = ProprioView(np.asarray(proprio_raw, dtype=np.float64))
+        return p.ee_pos_m, quat_xyzw_to_yaw(p.ee_quat_xyzw)
 
     def to_policy_frame(self, action: np.ndarray, proprio_now: np.ndarray) -> np.ndarray:
         """World-frame ``action: float[B, T, A]`` -> the network's frame, given the current raw proprio ``[B, 11]``.
