@@ -60,7 +60,7 @@ def sample_min_jerk(start_pos_m, start_yaw: float, waypoints: list[Waypoint], ra
 
 def run_waypoints(world, waypoints: list[Waypoint], max_cycles: int | None = None) -> int:
     """Drive a world through a min-jerk path from its current EE pose; returns the control cycles used."""
-    from brickcraft.sim.world import Action
+    from brickcraft.sim.interface import Action
 
     pos, _ = world.robot.ee_pose()
     start_yaw = world._last_target[1] if world._last_target is not None else world.robot.ee_yaw()
