@@ -7,9 +7,9 @@ _MODULES = [
     "brickcraft.engine.builtin_stages",
     "brickcraft.bricks.stages",
     "brickcraft.reasoning.stages",
-    "brickcraft.sim.stages",
     "brickcraft.perception.stages",
     "brickcraft.skills.stages",
+    "brickcraft.execution.stages",
     "brickcraft.data.stages",
     "brickcraft.evaluation.stages",
 ]

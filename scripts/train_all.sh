@@ -51,7 +51,7 @@ for v in $VARIANTS; do
     seed="$SEED" out="$folder" $TRAIN_ARGS
   log "4/4 eval $v: single-step trials (seen + unseen), long horizon ($DESIGNS x seeds $LONG_SEEDS)"
   for split in seen unseen; do
-    "$PY" -m brickcraft.skills.learned_trials --checkpoint "$folder/policy.pt" --preset "$preset" --overlay "$ov" \
+    "$PY" -m brickcraft.execution.learned_trials --checkpoint "$folder/policy.pt" --preset "$preset" --overlay "$ov" \
       --split "$split" --per-case "$TRIALS_PER_CASE" --limit "$TRIAL_LIMIT" --out "$folder/trials_$split.json" | tail -1
   done
   for d in $DESIGNS; do

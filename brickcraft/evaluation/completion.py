@@ -7,7 +7,7 @@ from typing import Iterable, Sequence
 
 import numpy as np
 
-from brickcraft.evaluation.failures import FAILURE_CLASSES
+from brickcraft.execution.failures import FAILURE_CLASSES
 
 
 def episode_metrics(episodes: Sequence) -> dict[str, float]:

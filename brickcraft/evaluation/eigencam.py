@@ -63,17 +63,13 @@ def store_frames(path: str | Path, n: int = 4, episode: int = -1, overlay: str =
 
 
 def scripted_frames(job: Any, n: int = 4, overlay: str = "dim", every: int = 4) -> CamFrames:
-    """Run ``job`` (a :class:`~brickcraft.sim.jobs.SkillTrialJob`) with the scripted expert, render the workspace
-    every ``every`` control cycles, keep ``n`` evenly spaced frames and their situated manuals from ground-truth
-    masks."""
+    """Run ``job`` (a :class:`~brickcraft.execution.jobs.SkillTrialJob`) with the scripted expert, render the
+    workspace every ``every`` control cycles, keep ``n`` evenly spaced frames and their situated manuals from
+    ground-truth masks (privileged: the simulator's segmentation buffer)."""
     from brickcraft.perception.overlay import overlay_bbox, overlay_dim
     from brickcraft.perception.segmentation import segment_oracle
-    from brickcraft.sim.execute import run_skill_trial
-    from brickcraft.sim.trial import build_world, make_trial
-    from brickcraft.skills.scripted import ScriptedExpert
+    from brickcraft.execution.jobs import run_job
 
-    step = job.case.plan_step()
-    world = build_world(make_trial(step.after, job.seed, job.trial), job.world)
     raw: list[np.ndarray] = []
     manual: list[np.ndarray] = []
     cycle = [0]
@@ -91,11 +87,7 @@ def scripted_frames(job: Any, n: int = 4, overlay: str = "dim", every: int = 4) 
         raw.append(rgb)
         manual.append(overlay_dim(rgb, m).rgb if overlay == "dim" else overlay_bbox(rgb, m).rgb)
 
-    try:
-        run_skill_trial(world, step, ScriptedExpert(job.scripted, job.seed), job.exec, job.seed, job.case.name,
-                        job.case.skill, job.case.split, on_cycle=grab)
-    finally:
-        world.close()
+    run_job(job, on_cycle=grab)
     idx = _pick(len(raw), n)
     return CamFrames(np.stack(raw)[idx], np.stack(manual)[idx],
                      f"scripted trial {job.case.name} seed {job.seed} (manual_{overlay} from ground-truth masks)")

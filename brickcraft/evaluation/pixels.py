@@ -1,15 +1,15 @@
 """Measurements of execution by pixels (docs/pixels.md).
 
-``python -m brickcraft.perception.pixels_eval post --n 200``: false-accept / false-reject of the visual
+``python -m brickcraft.evaluation.pixels post --n 200``: false-accept / false-reject of the visual
 post-condition for each ``post_warp`` (step / after / either) on the randomized steps of
 ``perception.evaluate.eval_verification`` (same seed, same scenes).
 
-``python -m brickcraft.perception.pixels_eval episodes --designs castle --seeds 6 --pipeline pixel``: whole
+``python -m brickcraft.evaluation.pixels episodes --designs castle --seeds 6 --pipeline pixel``: whole
 plans with the scripted expert in the same seeded trial worlds as ``sim.execute_plan`` (seed k = trial k), the
 perception pipeline in the loop; completion per design and the in-loop grounding / verification counts against
 the simulator's ground truth.
 
-``python -m brickcraft.perception.pixels_eval summarize DIR``: the same table from a ``brickcraft run -m`` sweep
+``python -m brickcraft.evaluation.pixels summarize DIR``: the same table from a ``brickcraft run -m`` sweep
 folder (every ``*/metrics.json`` below it).
 """
 
@@ -41,15 +41,15 @@ def eval_post_warps(segmenter: str = "unet", n: int = 200, seed: int = 7, checkp
     """
     import dataclasses
 
-    from brickcraft.perception.evaluate import resolve_checkpoint
+    from brickcraft.paths import resolve_weights
     from brickcraft.perception.segmentation import fill_structure_holes
-    from brickcraft.perception.evaluate import _wrong_variant, make_segmenter
+    from brickcraft.perception.evaluate import wrong_variant, make_segmenter
     from brickcraft.perception.render import ReferenceRenderer
     from brickcraft.perception.scenes import SceneGenerator, random_structure
     from brickcraft.perception.verification import VerifyConfig, check_precondition
     from brickcraft.sim.camera import nominal_workspace_camera
 
-    seg0 = make_segmenter(segmenter, resolve_checkpoint(checkpoint) if checkpoint else None)
+    seg0 = make_segmenter(segmenter, str(resolve_weights(checkpoint, "perception")) if checkpoint else None)
 
     def seg(sc):
         return fill_structure_holes(seg0(sc), fill_holes_px)
@@ -86,7 +86,7 @@ def eval_post_warps(segmenter: str = "unet", n: int = 200, seed: int = 7, checkp
             if right:
                 placed, kind = after, "right"
             else:
-                wb, kind = _wrong_variant(rng, tgt)
+                wb, kind = wrong_variant(rng, tgt)
                 placed = st if wb is None else st.with_brick(wb)
             sc1 = gen.sample(rng, structure=placed, target=None, offset_studs=off, camera=cam,
                              hand=str(rng.choice(["away", "empty"])))
@@ -114,25 +114,22 @@ def run_episodes(designs: list[str], seeds: int, pipeline: str = "pixel", first_
     """
     from brickcraft.bricks.io import load_design
     from brickcraft.reasoning.planner import plan_assembly
-    from brickcraft.sim.execute import ExecConfig, execute_plan
-    from brickcraft.sim.stages import SimConfig, _trial_cfg, _world_cfg
-    from brickcraft.sim.trial import build_world, make_trial
-    from brickcraft.skills.scripted import ScriptedConfig, ScriptedExpert
+    from brickcraft.execution.jobs import EpisodeJob, SimConfig, run_job, trial_config, world_config
+    from brickcraft.execution.step import ExecConfig
 
     sc = SimConfig()
     rows, totals = [], {}
     for d in designs:
         plan = plan_assembly(load_design(f"designs/{d}.yaml"))
         for seed in range(first_seed, first_seed + seeds):
-            world = build_world(make_trial(plan.structure, seed, _trial_cfg(sc)), _world_cfg(sc))
+            job = EpisodeJob(plan, seed, world_config(sc), trial_config(sc),
+                             exec=ExecConfig(max_cycles=sc.max_cycles, retries=sc.retries))
             pp = None if pipeline == "none" else PerceptionPipeline(
                 oracle_config() if pipeline == "oracle" else perception_config())
             t0 = time.perf_counter()
             try:
-                ep = execute_plan(world, plan, ScriptedExpert(ScriptedConfig(), seed),
-                                  ExecConfig(max_cycles=sc.max_cycles, retries=sc.retries), seed, perception=pp)
+                ep = run_job(job, perception=pp)
             finally:
-                world.close()
                 if pp is not None:
                     pp.close()
             m = pp.metrics() if pp is not None else {}
@@ -171,7 +168,7 @@ def summarize(sweep_dir: str | Path) -> dict:
 
 
 def main(argv: list[str] | None = None) -> None:
-    ap = argparse.ArgumentParser(prog="python -m brickcraft.perception.pixels_eval")
+    ap = argparse.ArgumentParser(prog="python -m brickcraft.evaluation.pixels")
     sub = ap.add_subparsers(dest="what", required=True)
     p = sub.add_parser("post")
     p.add_argument("--segmenter", default="unet")

@@ -51,7 +51,8 @@ def trial_policy(base: Any, seed: int) -> Any:
     """A fresh policy for one trial, seeded by the trial seed, sharing ``base``'s loaded weights.
 
     * :class:`~brickcraft.skills.scripted.ScriptedExpert`: a new expert with the same config and ``seed``
-      (exactly what ``sim.skill_trial`` / ``sim.episode`` run, so the scripted numbers are reproduced).
+      (exactly what :func:`~brickcraft.execution.jobs.run_job` runs without a policy, so the scripted numbers are
+      reproduced).
     * :class:`~brickcraft.skills.learned.LearnedPolicy`: a new closed-loop wrapper around the same loaded
       ``DiffusionPolicy`` with ``seed`` mixed into its noise seed (fresh history, queue and tracker).
     * anything with ``for_trial(seed)``: that; any other object is reused as is (it must reset itself in

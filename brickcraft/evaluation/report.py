@@ -8,7 +8,7 @@ from typing import Sequence
 
 import numpy as np
 
-from brickcraft.evaluation.failures import FAILURE_CLASSES
+from brickcraft.execution.failures import FAILURE_CLASSES
 from brickcraft.viz.figures import save_figure
 
 SKILL_ORDER = ("stack", "stack_offset", "beside")

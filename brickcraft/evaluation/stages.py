@@ -4,11 +4,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from brickcraft.bricks.io import atomic_write_text
+from brickcraft.atomic import atomic_write_text
 from brickcraft.engine.stage import Stage, register
 from brickcraft.evaluation.completion import skill_trial_metrics
 from brickcraft.evaluation.report import (completion_by_design, completion_report_markdown, plot_completion_bars,
                                           plot_skill_bars, skill_report_markdown)
+from brickcraft.paths import resolve_repo_path
 
 
 @dataclass
@@ -81,13 +82,13 @@ from pathlib import Path as _Path  # noqa: E402
 from typing import Any  # noqa: E402
 
 from brickcraft.evaluation.policies import PolicySpec, policy_label, trial_policy  # noqa: E402
-from brickcraft.evaluation.trials import run_episode_with, run_skill_trial_with  # noqa: E402
-from brickcraft.sim.execute import EpisodeResult  # noqa: E402
+from brickcraft.execution.episode import EpisodeResult  # noqa: E402
+from brickcraft.execution.jobs import run_job  # noqa: E402
 
 
 def _policy_stage_class(name: str) -> type[Stage]:
     from brickcraft.engine.errors import did_you_mean
-    from brickcraft.engine.stage import registry
+    from brickcraft.engine import registry
 
     reg = registry()
     cls = reg.get(name)
@@ -164,8 +165,6 @@ class PolicySpecStage(Stage):
     @classmethod
     def resolve_input(cls, key: str, value: str) -> _Path:
         """As given when it exists, else relative to the repository root (as the policy stages look)."""
-        from brickcraft.skills.learned import resolve_repo_path
-
         return resolve_repo_path(value)
 
     def run(self, ctx):
@@ -190,10 +189,8 @@ class _PolicyTrialStage(Stage):
         self._built: tuple[tuple, Any] | None = None
 
     def _policy_for(self, ctx: Any, spec: Any, policy: PolicySpec | None) -> Any:
-        if policy is None:  # the scripted expert with the job's own config (sim.skill_trial / sim.episode)
-            from brickcraft.skills.scripted import ScriptedExpert
-
-            return ScriptedExpert(spec.scripted, spec.seed)
+        if policy is None:  # run_job's default: the scripted expert with the job's own config and seed
+            return None
         if self._built is None or self._built[0] != policy.key():
             self._built = (policy.key(), build_policy(policy, 0, getattr(ctx, "log", None)))
         return trial_policy(self._built[1], spec.seed)
@@ -202,13 +199,14 @@ class _PolicyTrialStage(Stage):
 @register("eval.skill_trial")
 class PolicySkillTrialStage(_PolicyTrialStage):
     """One single-step trial (``sim.skill_cases`` spec) with the policy of ``policy`` (default: the scripted
-    expert with the spec's config, as ``sim.skill_trial``) in its own fresh world: spec -> SkillTrialResult."""
+    expert with the spec's config) in its own fresh world (:func:`~brickcraft.execution.jobs.run_job`):
+    spec -> SkillTrialResult."""
 
     inputs = {"spec": Any, "policy": PolicySpec}
     outputs = {"result": Any}
 
     def run(self, ctx, spec, policy=None):
-        return {"result": run_skill_trial_with(spec, self._policy_for(ctx, spec, policy))}
+        return {"result": run_job(spec, self._policy_for(ctx, spec, policy))}
 
 
 @register("eval.episode")
@@ -219,7 +217,7 @@ class PolicyEpisodeStage(_PolicyTrialStage):
     outputs = {"episode": EpisodeResult}
 
     def run(self, ctx, spec, policy=None):
-        return {"episode": run_episode_with(spec, self._policy_for(ctx, spec, policy))}
+        return {"episode": run_job(spec, self._policy_for(ctx, spec, policy))}
 
 
 # -- EigenCAM figures ------------------------------------------------------------------------------------------------
@@ -239,8 +237,6 @@ class EigenCAMStage(Stage):
     @classmethod
     def resolve_input(cls, key: str, value: str) -> _Path:
         """Checkpoints as given or under the repository root; the store and cases folder as given."""
-        from brickcraft.skills.learned import resolve_repo_path
-
         return _Path(value) if key in ("store", "cases_dir") else resolve_repo_path(value)
 
     @_dc.dataclass
@@ -264,7 +260,7 @@ class EigenCAMStage(Stage):
         if c.store:
             return store_frames(c.store, c.frames, c.episode, overlay)
         from brickcraft.reasoning.evalset import load_eval_case
-        from brickcraft.sim.stages import SimConfig, skill_trial_specs
+        from brickcraft.execution.jobs import SimConfig, skill_trial_specs
 
         d = _Path(c.cases_dir)
         files = sorted(p for p in d.glob("*.yaml") if p.name != "index.yaml") if d.is_dir() else []
@@ -282,7 +278,6 @@ class EigenCAMStage(Stage):
         from brickcraft.atomic import atomic_savez
         from brickcraft.evaluation.eigencam import eigencam_maps, plot_eigencam_grid, policy_inputs
         from brickcraft.skills.diffusion import load_checkpoint
-        from brickcraft.skills.learned import resolve_repo_path
 
         c = self.config
         ckpts = {k: v for k, v in (("BrickCraft", c.brickcraft), ("GI-DP", c.gi_dp)) if v}

@@ -9,6 +9,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+
+class PerceptionError(RuntimeError):
+    """Raised by a policy or grounding stage when perception fails (the runner classifies it ``perception``)."""
+
+
 #: Names of the segmentation classes, in label order (0 is background).
 CLASS_NAMES: tuple[str, ...] = ("background", "structure", "gripper", "target")
 

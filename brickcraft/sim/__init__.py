@@ -2,7 +2,8 @@
 
 Modules: ``geometry`` (world frame, grid <-> metres), ``camera`` (CameraModel, Frame, nominal camera),
 ``meshes`` (trimesh brick/baseplate meshes, cached), ``robot`` (the Panda: IK, gripper, wrist sensor),
-``interlock`` (Duplo engagement, clutch, breaking), ``world`` (World, WorldConfig, Action, Proprio),
-``trial`` (seeded randomization), ``execute`` (run_step, execute_plan, run_skill_trial), ``jobs`` (picklable
-process-pool jobs), ``record`` (rerun / step pictures), ``bench`` and ``measure`` (CLIs), ``stages`` (engine).
+``interlock`` (Duplo engagement, clutch, breaking), ``world`` (the World facade over ``scene``, ``grasp``,
+``control``, ``sensing`` and the privileged ``truth``; ``config``: WorldConfig),
+``trial`` (seeded randomization of a trial's scene), ``record`` (rerun / step pictures), ``press``,
+``trajectory``, ``lowpoly``. The world only: the closed loop that drives it is :mod:`brickcraft.execution`.
 """

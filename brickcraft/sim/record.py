@@ -7,10 +7,11 @@ from pathlib import Path
 import numpy as np
 
 from brickcraft.atomic import atomic_write_bytes
+from brickcraft.bricks.colors import rgb
 
 
 class EpisodeRecorder:
-    """``on_cycle`` / ``on_step`` callbacks for :func:`brickcraft.sim.execute.execute_plan`.
+    """``on_cycle`` / ``on_step`` callbacks for :func:`brickcraft.execution.episode.execute_plan`.
 
     Args:
         recorder: a ``brickcraft.viz.recording.Recorder`` (or None).
@@ -57,6 +58,7 @@ class EpisodeRecorder:
             self._log_bricks(world)
 
     def _log_bricks(self, world) -> None:
+        # the bricks' true poses, for the viewer only (a recording is not something a skill reads)
         centres, halves, quats, labels, colors = [], [], [], [], []
         for bid, body in world.bodies.items():
             pos, q = world.brick_pose(bid)
@@ -65,9 +67,7 @@ class EpisodeRecorder:
             halves.append([s / 2 for s in bt.size_m])
             quats.append(q.tolist())
             labels.append(bid)
-            from brickcraft.sim.world import color_rgba
-
-            colors.append([int(255 * c) for c in color_rgba(world.brick_of[body].color)[:3]])
+            colors.append([int(255 * c) for c in rgb(world.brick_of[body].color)])
         if centres:
             self.rec.bricks("world/bricks", centres, halves, quats, colors, labels)
 

@@ -1,12 +1,13 @@
 """Seeded trial randomization: structure placement, camera jitter, lighting, distractors, feeder noise.
 
 ``make_trial(structure, seed, cfg)`` draws everything from ``numpy.random.default_rng(seed)``; the same seed
-gives the same :class:`Trial`, and ``build_world(trial)`` the same world, in any process.
+gives the same :class:`Trial`, and ``brickcraft.sim.build.build_world(trial)`` the same world, in any process.
+Plain data: nothing here touches a live world.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -28,6 +29,13 @@ class TrialConfig:
     distractors: tuple[int, int] = (0, 3)
     feeder_xy_mm: float = 3.0
     feeder_yaw_deg: float = 3.0
+
+    @classmethod
+    def fixed(cls) -> TrialConfig:
+        """No randomization: nominal placement and camera, mid light, no distractors, no feeder noise."""
+        return cls(offset_range_studs=(0, 0), camera_pos_mm=0.0, camera_ang_deg=0.0, light_dir_jitter=0.0,
+                   ambient_range=(0.6, 0.6), diffuse_range=(0.5, 0.5), distractors=(0, 0), feeder_xy_mm=0.0,
+                   feeder_yaw_deg=0.0)
 
 
 @dataclass
@@ -92,20 +100,3 @@ def make_trial(structure: Structure, seed: int, cfg: TrialConfig | None = None) 
     feeder = tuple(float(v) for v in rng.uniform(-cfg.feeder_xy_mm, cfg.feeder_xy_mm, 2) / 1000.0)
     fyaw = float(np.radians(rng.uniform(-cfg.feeder_yaw_deg, cfg.feeder_yaw_deg)))
     return Trial(seed, offset, camera, lighting, distractors, feeder, fyaw)
-
-
-def build_world(trial: Trial, world_cfg=None):
-    """A fresh world configured by a trial (placement offset, camera, light, distractors, feeder)."""
-    from brickcraft.sim.world import World, WorldConfig
-
-    wc = world_cfg or WorldConfig()
-    fx, fy = wc.feeder_pos_m
-    wc = replace(wc, offset_studs=tuple(trial.offset_studs),
-                 feeder_pos_m=(fx + trial.feeder_dpos_m[0], fy + trial.feeder_dpos_m[1]),
-                 feeder_yaw_rad=wc.feeder_yaw_rad + trial.feeder_dyaw_rad)
-    world = World(wc)
-    world.camera = trial.camera.resized(wc.workspace_size, wc.workspace_size)
-    world.lighting = trial.lighting
-    for d in trial.distractors:
-        world.add_distractor(d.kind, d.pos_m, d.size_m, d.rgba)
-    return world

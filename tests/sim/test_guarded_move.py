@@ -4,7 +4,7 @@ import numpy as np
 
 from brickcraft.bricks.library import DUPLO_PITCH_M
 from brickcraft.bricks.model import Brick
-from brickcraft.sim.execute import hold_in_hand
+from brickcraft.execution.trial import hold_in_hand
 from brickcraft.sim.world import Action, World
 
 

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from brickcraft.bricks.model import Brick
-from brickcraft.sim.execute import hold_in_hand
+from brickcraft.execution.trial import hold_in_hand
 from brickcraft.sim.geometry import STUD_HEIGHT_M, brick_pose_m
 from brickcraft.sim.trajectory import Waypoint, run_waypoints
 

@@ -1,7 +1,7 @@
 """Measurements of the scripted expert: long-horizon completion and single-step skill success.
 
-    python -m brickcraft.sim.measure episodes --designs pyramid stairs house castle --seeds 6 [--workers 2]
-    python -m brickcraft.sim.measure skills --cases designs/eval --placements 5 [--workers 2]
+    python -m brickcraft.evaluation.measure episodes --designs pyramid stairs house castle --seeds 6 [--workers 2]
+    python -m brickcraft.evaluation.measure skills --cases designs/eval --placements 5 [--workers 2]
 
 Each episode / trial runs in a fresh seeded trial world (placement, camera jitter, light, distractors,
 feeder noise); the scripted expert uses simulator state. Prints a table and writes JSON with ``--json``.
@@ -17,6 +17,7 @@ from pathlib import Path
 
 from brickcraft.atomic import atomic_write_text
 from brickcraft.evaluation.completion import skill_trial_metrics
+from brickcraft.execution.jobs import EpisodeJob, SkillTrialJob, run_job
 from brickcraft.sim.world import WorldConfig
 
 
@@ -36,7 +37,6 @@ def _write(path: str | None, obj) -> None:
 def episodes(designs: list[str], seeds: int, workers: int, out: str | None, robot: str = "panda_long") -> dict:
     from brickcraft.bricks.io import load_design
     from brickcraft.reasoning.planner import plan_assembly
-    from brickcraft.sim.jobs import EpisodeJob, run_episode_job
 
     res = {}
     for name in designs:
@@ -44,7 +44,7 @@ def episodes(designs: list[str], seeds: int, workers: int, out: str | None, robo
         plan = plan_assembly(load_design(path))
         t0 = time.perf_counter()
         wc = WorldConfig(robot=robot)
-        eps = _map(run_episode_job, [EpisodeJob(plan, s, wc) for s in range(seeds)], workers)
+        eps = _map(run_job, [EpisodeJob(plan, s, wc) for s in range(seeds)], workers)
         wall = time.perf_counter() - t0
         fails: dict[str, int] = {}
         for e in eps:
@@ -66,16 +66,15 @@ def episodes(designs: list[str], seeds: int, workers: int, out: str | None, robo
 
 
 def skills(cases_dir: str, placements: int, workers: int, out: str | None, robot: str = "panda_long") -> dict:
-    from brickcraft.evaluation.skill_cases import as_skill_case
+    from brickcraft.execution.cases import as_skill_case
     from brickcraft.reasoning.evalset import load_eval_case
-    from brickcraft.sim.jobs import SkillTrialJob, run_skill_trial_job
 
     files = sorted(p for p in Path(cases_dir).glob("*.yaml") if p.name != "index.yaml")
     cases = [as_skill_case(load_eval_case(p)) for p in files]
     wc = WorldConfig(robot=robot)
     jobs = [SkillTrialJob(c, 1000 + i * 17 + k, wc) for i, c in enumerate(cases) for k in range(placements)]
     t0 = time.perf_counter()
-    results = _map(run_skill_trial_job, jobs, workers)
+    results = _map(run_job, jobs, workers)
     wall = time.perf_counter() - t0
     m = skill_trial_metrics(results)
     m["wall_s"] = round(wall, 1)

@@ -1,4 +1,4 @@
-"""Plain helpers of the simulator tests (a uniquely named module: ``conftest`` clashes across test folders)."""
+"""Plain helpers of the closed-loop tests (a uniquely named module: ``conftest`` clashes across test folders)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Ground-truth step outcomes, failure classes and completion metrics (no simulator dependency).
+"""Ground-truth step outcomes, failure classes and completion counts (no simulator dependency).
 
 Failure classes (the paper's, as automatically decided from simulator ground truth):
   * ``misalignment``: the target was pressed but is not engaged at its grid pose (engaged elsewhere, or resting
@@ -55,6 +55,16 @@ class StepEvidence:
     held_lost: bool = False
     collision_n: float = 0.0
     perception_failed: bool = False
+
+
+def is_square(brick) -> bool:
+    """True for a square footprint (its rotation only matters mod one quarter turn)."""
+    return brick.type.length == brick.type.width
+
+
+def design_poses(bricks) -> dict[str, GridPose]:
+    """Brick id -> designed grid pose ``(pos, rot)``."""
+    return {b.id: (tuple(b.pos), b.rot) for b in bricks}
 
 
 def disturbed_bricks(ev: StepEvidence) -> list[str]:

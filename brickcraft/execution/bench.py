@@ -1,7 +1,7 @@
 """Simulator speed benchmark: control cycles per second with both cameras vs rendering alone vs physics alone,
 for the stock (``full``) and the light (``low``) visual detail side by side in one run.
 
-    python -m brickcraft.sim.bench [--size 96] [--repeats 3] [--workers 1 2] [--design designs/pyramid.yaml]
+    python -m brickcraft.execution.bench [--size 96] [--repeats 3] [--workers 1 2] [--design designs/pyramid.yaml]
 
 Each measurement runs the scripted expert on a design (pick -> place per step) in a seeded trial world:
   * ``both_cameras``: every control cycle also renders the workspace and wrist views (a visuomotor policy's load);
@@ -23,7 +23,7 @@ from dataclasses import replace
 from statistics import median
 
 from brickcraft.atomic import atomic_write_text
-from brickcraft.sim.world import WorldConfig
+from brickcraft.sim.config import WorldConfig
 
 VARIANTS = ("full", "low")
 
@@ -41,32 +41,30 @@ def run_once(args: tuple) -> dict:
     With rendering, every control cycle (pick and assembly alike) renders the workspace and wrist views; each
     render call is timed (wall and CPU) inside the same run, so the overhead beyond rendering is measured.
     """
-    from brickcraft.sim.execute import ExecConfig, execute_plan
-    from brickcraft.sim.trial import build_world, make_trial
+    from brickcraft.execution.jobs import EpisodeJob, trial_world
     from brickcraft.skills.scripted import ScriptedExpert
 
     design, size, seed, render = args[:4]
     detail = args[4] if len(args) > 4 else "low"
-    plan = _plan(design)
     cfg = replace(WorldConfig(), workspace_size=size, wrist_size=size, visual_detail=detail)
-    world = build_world(make_trial(plan.structure, seed), cfg)
+    job = EpisodeJob(_plan(design), seed, cfg)
     frames_wall: list[float] = []
     frames_cpu: list[float] = []
-    if render:
-        step = world.step
+    with trial_world(job) as world:
+        if render:
+            step = world.step
 
-        def step_and_render(action):
-            step(action)
-            for view in ("workspace", "wrist"):
-                t, c = time.perf_counter(), time.process_time()
-                world.render(view)
-                frames_wall.append(time.perf_counter() - t)
-                frames_cpu.append(time.process_time() - c)
+            def step_and_render(action):
+                step(action)
+                for view in ("workspace", "wrist"):
+                    t, c = time.perf_counter(), time.process_time()
+                    world.render(view)
+                    frames_wall.append(time.perf_counter() - t)
+                    frames_cpu.append(time.process_time() - c)
 
-        world.step = step_and_render  # the benchmark's camera-consuming loop
-    try:
+            world.step = step_and_render  # the benchmark's camera-consuming loop
         t0, c0 = time.perf_counter(), time.process_time()
-        ep = execute_plan(world, plan, ScriptedExpert(seed=seed), ExecConfig(), seed)
+        ep = job.run_in(world, ScriptedExpert(job.scripted, seed))
         wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         cycles = world.t // world.cfg.substeps
         return {"cycles": cycles, "wall_s": wall, "cpu_s": cpu, "sim_s": world.t * world.cfg.time_step_s,
@@ -74,8 +72,6 @@ def run_once(args: tuple) -> dict:
                 "frame_ms_median": median(frames_wall) * 1000 if frames_wall else 0.0,
                 "frame_cpu_ms_median": median(frames_cpu) * 1000 if frames_cpu else 0.0,
                 "completion_rate": ep.completion_rate}
-    finally:
-        world.close()
 
 
 def _summary(runs: list[dict]) -> dict:

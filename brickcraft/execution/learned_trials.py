@@ -1,10 +1,10 @@
 """Single-step skill trials with the learned policy (a small plumbing check, not the paper's evaluation).
 
-The trials use the demonstration setup (``brickcraft.data.collect``: same world/trial randomization, base
-structure built, target held above), with trial seeds drawn from ``seed`` so they differ from the collected
-ones. Run::
+The trials use the demonstration setup (as ``brickcraft.data.collect`` records it: same world/trial randomization,
+base structure built, target held above), with trial seeds drawn from ``seed`` so they differ from the collected
+ones, and run through the one job runner (:func:`brickcraft.execution.jobs.run_job`). Run::
 
-    python -m brickcraft.skills.learned_trials --checkpoint outputs/train_small/policy.pt --split seen --per-case 1
+    python -m brickcraft.execution.learned_trials --checkpoint outputs/train_small/policy.pt --split seen --per-case 1
 """
 
 from __future__ import annotations
@@ -15,6 +15,11 @@ import time
 from dataclasses import asdict
 from typing import Any, Callable
 
+from brickcraft.execution.cases import seen_cases, trial_seed
+from brickcraft.execution.jobs import SkillTrialJob, run_job
+from brickcraft.execution.step import ExecConfig
+from brickcraft.sim.trial import TrialConfig
+from brickcraft.sim.config import WorldConfig
 from brickcraft.skills.learned import LearnedConfig, LearnedPolicy, load_learned_policy, set_config_key
 
 
@@ -27,11 +32,8 @@ def run_learned_trials(make_policy: Callable[[], LearnedPolicy], eval_dir: str =
     ``spread`` > 0 keeps that many cases, evenly spaced over the split's list (which is ordered by skill), so a
     short run still covers every skill; ``limit`` stops after that many trials.
     """
-    from brickcraft.data.collect import DemoSettings, _configs, seen_cases, trial_seed
-    from brickcraft.sim.execute import run_skill_trial
-    from brickcraft.sim.trial import build_world, make_trial
-
-    world_cfg, trial_cfg, _, exec_cfg = _configs(DemoSettings(image_size=image_size, max_cycles=max_cycles))
+    world_cfg = WorldConfig(workspace_size=image_size, wrist_size=image_size)
+    exec_cfg = ExecConfig(retries=0, max_cycles=max_cycles)
     cases = seen_cases(eval_dir, skills, split)
     if 0 < spread < len(cases):
         cases = [cases[int(j * len(cases) / spread)] for j in range(spread)]
@@ -40,16 +42,11 @@ def run_learned_trials(make_policy: Callable[[], LearnedPolicy], eval_dir: str =
         for k in range(per_case):
             if limit and len(rows) >= limit:
                 return rows
-            s = trial_seed(seed, i, k)
-            step = case.plan_step()
-            world = build_world(make_trial(step.after, s, trial_cfg), world_cfg)
+            job = SkillTrialJob(case, trial_seed(seed, i, k), world_cfg, TrialConfig(), exec=exec_cfg)
             policy = make_policy()
             t0 = time.perf_counter()
-            try:
-                r = run_skill_trial(world, step, policy, exec_cfg, s, case.name, case.skill, case.split)
-            finally:
-                world.close()
-            rows.append({"case": case.name, "skill": case.skill, "split": case.split, "seed": s,
+            r = run_job(job, policy)
+            rows.append({"case": case.name, "skill": case.skill, "split": case.split, "seed": job.seed,
                          "success": bool(r.success), "failure": r.failure, "cycles": int(r.cycles),
                          "chunks": policy.chunks, "wall_s": round(time.perf_counter() - t0, 2)})
     return rows

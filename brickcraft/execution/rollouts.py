@@ -2,7 +2,7 @@
 
 :class:`RolloutHook` is the ``on_checkpoint`` callback of :func:`brickcraft.skills.diffusion.train_policy`: it
 loads the checkpoint just written (EMA weights, as evaluation does), runs ``trials`` single-step trials
-(:func:`brickcraft.skills.learned_trials.run_learned_trials`, cases spread over the skills, fixed trial seeds so
+(:func:`brickcraft.execution.learned_trials.run_learned_trials`, cases spread over the skills, fixed trial seeds so
 every checkpoint faces the same placements), appends one JSON line per checkpoint to ``rollouts.jsonl`` and
 redraws ``rollouts.png`` (success rate against training step). It is a progress signal, not the paper's
 protocol: a handful of trials has a standard error of 10-20 points.
@@ -49,7 +49,7 @@ class RolloutHook:
 
     def __call__(self, step: int, policy: Any = None, path: str | Path = "") -> dict[str, Any]:
         from brickcraft.skills.learned import LearnedConfig, load_learned_policy
-        from brickcraft.skills.learned_trials import run_learned_trials
+        from brickcraft.execution.learned_trials import run_learned_trials
 
         t0 = time.perf_counter()
         cfg = LearnedConfig(checkpoint=str(path), preset=self.preset, overlay=self.overlay)

@@ -2,13 +2,14 @@ import numpy as np
 import pytest
 
 from brickcraft.bricks.model import Brick
-from brickcraft.evaluation.skill_cases import SkillCase
-from brickcraft.sim.execute import execute_plan
-from brickcraft.sim.jobs import SkillTrialJob, run_skill_trial_job
-from brickcraft.sim.trial import build_world, make_trial
+from brickcraft.execution.cases import SkillCase
+from brickcraft.execution.episode import execute_plan
+from brickcraft.execution.jobs import SkillTrialJob, run_job
+from brickcraft.sim.build import build_world
+from brickcraft.sim.trial import make_trial
 from brickcraft.skills.scripted import ScriptedExpert
 
-from sim_helpers import row
+from execution_helpers import row
 
 CASES = {
     "stack": (row([(0, 0, 0), (2, 0, 0)]), "b1", Brick.make("t", "duplo_2x2", (2, 0, 1))),
@@ -21,7 +22,7 @@ CASES = {
 def test_scripted_expert_succeeds_per_skill_on_several_seeds(skill):
     base, ref, tgt = CASES[skill]
     case = SkillCase(f"test/{skill}", skill, "seen", base, ref, tgt)
-    results = [run_skill_trial_job(SkillTrialJob(case, seed)) for seed in (0, 1)]
+    results = [run_job(SkillTrialJob(case, seed)) for seed in (0, 1)]
     assert [r.failure for r in results] == [None, None]
     assert all(r.success and r.skill == skill for r in results)
 
@@ -76,7 +77,8 @@ class _Spy:
 
 
 def test_dart_expert_perturbs_the_descent_but_labels_the_plan_and_still_seats():
-    from brickcraft.sim.execute import ExecConfig, run_skill_trial
+    from brickcraft.execution.step import ExecConfig
+    from brickcraft.execution.trial import run_skill_trial
     from brickcraft.skills.scripted import ScriptedConfig
 
     base, ref, tgt = CASES["beside"]
@@ -97,3 +99,16 @@ def test_dart_expert_perturbs_the_descent_but_labels_the_plan_and_still_seats():
     near = z_gap < 0.004
     assert near.any() and off_mm[near].max() == 0.0                        # never within 4 mm of the top
     assert all(o == 0.0 for o, ph in zip(off_mm, phases) if ph not in ("above", "aligned"))
+
+
+def test_fixed_trial_config_randomizes_nothing(pyramid_plan):
+    """``randomize: false`` (TrialConfig.fixed) gives every seed the nominal placement, camera and light."""
+    from brickcraft.execution.jobs import SimConfig, trial_config
+    from brickcraft.sim.geometry import NOMINAL_OFFSET_STUDS
+
+    a, b = (make_trial(pyramid_plan.structure, s, trial_config(SimConfig(randomize=False))) for s in (1, 2))
+    assert a.offset_studs == b.offset_studs == NOMINAL_OFFSET_STUDS
+    assert a.camera == b.camera and a.lighting == b.lighting
+    assert a.distractors == b.distractors == [] and a.feeder_dpos_m == (0.0, 0.0) and a.feeder_dyaw_rad == 0.0
+    randomized = [make_trial(pyramid_plan.structure, s, trial_config(SimConfig())) for s in (1, 2)]
+    assert randomized[0] != randomized[1]

@@ -1,8 +1,12 @@
-"""Single-step skill evaluation cases: a base structure, a reference brick and the target to place."""
+"""Single-step trial cases (a base structure, a reference brick and the target to place) and their seeds."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
+from typing import Iterable
+
+import numpy as np
 
 from brickcraft.bricks.model import Brick, Structure
 
@@ -53,3 +57,31 @@ def as_skill_case(obj) -> SkillCase:
         return SkillCase(obj.name, obj.skill, obj.split, obj.structure, obj.reference_id, obj.target)
     except AttributeError as exc:
         raise TypeError(f"not a skill case: {type(obj).__name__} lacks {exc.name!r}") from None
+
+
+def trial_seed(seed: int, case_index: int, rep: int) -> int:
+    """The trial seed of repetition ``rep`` of case ``case_index`` (independent of how many are run)."""
+    return int(np.random.SeedSequence([int(seed), int(case_index), int(rep)]).generate_state(1)[0])
+
+
+def seen_cases(eval_dir: str | Path = "designs/eval", skills: Iterable[str] | None = None,
+               split: str = "seen") -> list[tuple[SkillCase, str]]:
+    """(SkillCase, design file) of the evaluation set's ``split`` structures, in ``index.yaml`` order."""
+    import yaml
+
+    from brickcraft.reasoning.evalset import load_eval_case
+
+    d = Path(eval_dir)
+    idx = d / "index.yaml"
+    if not idx.exists():
+        raise FileNotFoundError(f"{idx}: no evaluation-set index (scripts/make_eval_set.py writes it)")
+    rows = yaml.safe_load(idx.read_text())["cases"]
+    want = None if skills is None else set(skills)
+    out = []
+    for row in rows:
+        if row["split"] != split or (want is not None and row["skill"] not in want):
+            continue
+        out.append((as_skill_case(load_eval_case(d / row["file"])), str(d / row["file"])))
+    if not out:
+        raise ValueError(f"{idx}: no {split!r} cases for skills {sorted(want) if want else 'any'}")
+    return out

@@ -1,6 +1,6 @@
 import numpy as np
 
-from brickcraft.evaluation.failures import StepEvidence, classify_step, correct_count, failure_counts
+from brickcraft.execution.failures import StepEvidence, classify_step, correct_count, failure_counts
 
 
 def ev(**kw):
@@ -24,7 +24,7 @@ def test_classify_step():
 
 def test_execute_plan_stage_writes_metrics_and_a_readable_recording(tmp_path, pyramid_plan):
     from brickcraft.engine.context import make_context
-    from brickcraft.sim.stages import ExecutePlanStage
+    from brickcraft.execution.stages import ExecutePlanStage
     from brickcraft.viz.recording import recorded_entities
 
     plan = type(pyramid_plan)(pyramid_plan.structure.subset(["b0", "b1", "b3"]),
@@ -40,18 +40,3 @@ def test_execute_plan_stage_writes_metrics_and_a_readable_recording(tmp_path, py
     assert {"camera/workspace", "camera/wrist", "wrist_force/z", "world/bricks", "plan/step"} <= ents
     assert len(list((run_dir / "steps").glob("step_*.png"))) == 2
     assert np.isfinite(ep.wall_s)
-
-
-def test_skill_trials_stage_reports_per_skill_rates(tmp_path):
-    from brickcraft.bricks.model import Brick
-    from brickcraft.engine.context import make_context
-    from brickcraft.evaluation.skill_cases import SkillCase
-    from brickcraft.sim.stages import SkillTrialsStage
-
-    from sim_helpers import row
-
-    case = SkillCase("t/stack", "stack", "unseen", row([(0, 0, 0)]), "b0", Brick.make("t", "duplo_2x2", (0, 0, 1)))
-    ctx = make_context("trials", seed=2, run_dir=tmp_path)
-    out = SkillTrialsStage(SkillTrialsStage.Config(placements=1)).run(ctx, cases=[case])
-    m = out["metrics"]
-    assert m["trials"] == 1 and m["success_rate"] == 1.0 and m["success_rate/stack/unseen"] == 1.0

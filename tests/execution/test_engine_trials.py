@@ -6,11 +6,11 @@ import pytest
 
 from brickcraft.bricks.model import Brick
 
-from sim_helpers import row
+from execution_helpers import row
 
 
 def _cases():
-    from brickcraft.evaluation.skill_cases import SkillCase
+    from brickcraft.execution.cases import SkillCase
 
     return [SkillCase("t/stack", "stack", "seen", row([(0, 0, 0)]), "b0", Brick.make("t", "duplo_2x2", (0, 0, 1))),
             SkillCase("t/beside", "beside", "unseen", row([(0, 0, 0)]), "b0", Brick.make("u", "duplo_2x2", (2, 0, 0)))]
@@ -22,7 +22,7 @@ def _pipeline():
     return Pipeline({
         "cases": {"stage": "sim.skill_cases", "in": {"cases": "cases"}, "config": {"placements": 1}},
         "trials": {"map": {"over": "cases.specs", "item": "spec"},
-                   "body": {"trial": {"stage": "sim.skill_trial", "in": {"spec": "spec"}}},
+                   "body": {"trial": {"stage": "eval.skill_trial", "in": {"spec": "spec"}}},
                    "out": {"results": "trial.result"}},
         "metrics": {"stage": "eval.skill_metrics", "in": {"results": "trials.results"}},
     })
@@ -31,7 +31,7 @@ def _pipeline():
 def test_skill_cases_specs_and_filters():
     """Seeds depend only on (run seed, case index, placement); the skills filter rejects unknown names."""
     from brickcraft.engine.context import make_context
-    from brickcraft.sim.stages import SkillCasesStage
+    from brickcraft.execution.stages import SkillCasesStage
 
     ctx = make_context("cases", seed=3)
     specs = SkillCasesStage(SkillCasesStage.Config(placements=2)).run(ctx, cases=_cases())["specs"]
@@ -66,7 +66,7 @@ def test_mapped_skill_trials_match_on_serial_and_process(tmp_path):
 def test_completion_metrics_per_design(tmp_path):
     from brickcraft.engine.context import make_context
     from brickcraft.evaluation.stages import CompletionMetricsStage
-    from brickcraft.sim.execute import EpisodeResult
+    from brickcraft.execution.episode import EpisodeResult
 
     def ep(design, rate, fails=None):
         return EpisodeResult(rate, int(rate * 4), 4, 0, fails or {}, [], 10, 1.0, design, 0)

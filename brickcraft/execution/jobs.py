@@ -1,0 +1,151 @@
+"""The one job runner: a picklable job (a single-step trial or a whole-plan episode) run in its own trial world.
+
+Every caller that runs trials or episodes goes through :func:`run_job`: the execution stages, the evaluation map
+bodies (``eval.skill_trial`` / ``eval.episode``), demonstration collection, the learned-policy trials and the
+training rollouts, the measurement CLI and the benchmark. A job carries everything but the policy (case or plan,
+trial seed, world / trial / runner configs), so any process rebuilds the same world from it.
+"""
+
+from __future__ import annotations
+
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from typing import Any, Callable, Iterator, Sequence
+
+from brickcraft.bricks.model import Structure
+from brickcraft.execution.cases import SkillCase, as_skill_case
+from brickcraft.execution.episode import EpisodeResult, execute_plan
+from brickcraft.execution.step import ExecConfig
+from brickcraft.execution.trial import SkillTrialResult, run_skill_trial
+from brickcraft.reasoning.plan import AssemblyPlan
+from brickcraft.sim.build import build_world  # the one place execution builds a live world
+from brickcraft.sim.config import WorldConfig
+from brickcraft.sim.interlock import InterlockConfig
+from brickcraft.sim.trial import TrialConfig, make_trial
+from brickcraft.skills.scripted import ScriptedConfig, ScriptedExpert
+
+
+@dataclass
+class SimConfig:
+    """World + trial + runner fields shared by the execution stages (flat, as in ``stages/sim/*.yaml``)."""
+
+    robot: str = "panda_long"
+    image_size: int = 96
+    renderer: str = "tiny"
+    visual_detail: str = "low"
+    randomize: bool = True
+    retries: int = 2
+    max_cycles: int = 200
+    engage_force_n: float = 6.0
+    clutch_per_stud_n: float = 3.0
+    capture_xy_mm: float = 3.0
+    capture_yaw_deg: float = 5.0
+    grasp_force_n: float = 40.0
+
+
+def world_config(c: SimConfig) -> WorldConfig:
+    """The :class:`WorldConfig` of the flat fields (both cameras ``image_size`` square)."""
+    il = InterlockConfig(capture_xy_m=c.capture_xy_mm / 1000.0, capture_yaw_deg=c.capture_yaw_deg,
+                         engage_force_n=c.engage_force_n, clutch_per_stud_n=c.clutch_per_stud_n)
+    return WorldConfig(robot=c.robot, workspace_size=c.image_size, wrist_size=c.image_size, renderer=c.renderer,
+                       visual_detail=c.visual_detail, grasp_force_n=c.grasp_force_n, interlock=il)
+
+
+def trial_config(c: SimConfig) -> TrialConfig:
+    """The randomization ranges: the defaults, or none at all when ``randomize`` is off."""
+    return TrialConfig() if c.randomize else TrialConfig.fixed()
+
+
+@dataclass
+class SkillTrialJob:
+    """One single-step trial: a case, a placement/camera seed, and the configs."""
+
+    case: SkillCase
+    seed: int
+    world: WorldConfig = field(default_factory=WorldConfig)
+    trial: TrialConfig = field(default_factory=TrialConfig)
+    scripted: ScriptedConfig = field(default_factory=ScriptedConfig)
+    exec: ExecConfig = field(default_factory=lambda: ExecConfig(retries=0))
+
+    def scene(self) -> Structure:
+        """The structure the trial world is randomized around (the case's state after the step)."""
+        return self.case.plan_step().after
+
+    def run_in(self, world, policy: Any, on_cycle: Callable | None = None) -> SkillTrialResult:
+        """Run the trial in ``world`` (already built from :meth:`scene`) with ``policy``."""
+        return run_skill_trial(world, self.case.plan_step(), policy, self.exec, self.seed, self.case.name,
+                               self.case.skill, self.case.split, on_cycle=on_cycle)
+
+
+@dataclass
+class EpisodeJob:
+    """One long-horizon episode of a plan under a seeded trial."""
+
+    plan: AssemblyPlan
+    seed: int
+    world: WorldConfig = field(default_factory=WorldConfig)
+    trial: TrialConfig = field(default_factory=TrialConfig)
+    scripted: ScriptedConfig = field(default_factory=ScriptedConfig)
+    exec: ExecConfig = field(default_factory=ExecConfig)
+
+    def scene(self) -> Structure:
+        """The structure the trial world is randomized around (the whole design)."""
+        return self.plan.structure
+
+    def run_in(self, world, policy: Any, on_cycle: Callable | None = None,
+               on_step: Callable | None = None, perception: Any = None) -> EpisodeResult:
+        """Run the episode in ``world`` (already built from :meth:`scene`) with ``policy`` and the hooks."""
+        return execute_plan(world, self.plan, policy, self.exec, self.seed, on_cycle=on_cycle, on_step=on_step,
+                            perception=perception)
+
+
+Job = SkillTrialJob | EpisodeJob
+
+
+@contextmanager
+def trial_world(job: Job) -> Iterator[Any]:
+    """A fresh world of the job's seeded trial, closed on exit."""
+    world = build_world(make_trial(job.scene(), job.seed, job.trial), job.world)
+    try:
+        yield world
+    finally:
+        world.close()
+
+
+def run_job(job: Job, policy: Any = None, **hooks: Any) -> Any:
+    """Run ``job`` in its own fresh trial world and close it; returns a SkillTrialResult or an EpisodeResult.
+
+    Args:
+        job: a :class:`SkillTrialJob` or an :class:`EpisodeJob`.
+        policy: the assembly policy; None = the scripted expert with the job's config and seed.
+        hooks: passed to the job's ``run_in`` (``on_cycle``; episodes also ``on_step`` and ``perception``).
+    """
+    with trial_world(job) as world:
+        if policy is None:
+            policy = ScriptedExpert(job.scripted, job.seed)
+        return job.run_in(world, policy, **hooks)
+
+
+def skill_trial_specs(cases: Sequence[Any], c: SimConfig, placements: int, seed: int, skills: Sequence[str] = (),
+                      splits: Sequence[str] = ()) -> list[SkillTrialJob]:
+    """Trial jobs for ``cases`` x ``placements``.
+
+    Case i, placement k gets the trial seed ``seed * 1000 + i * 17 + k`` (i counts the cases kept by the
+    ``skills`` / ``splits`` filters), so the jobs and hence the results do not depend on the executor.
+    """
+    cases = [as_skill_case(x) for x in cases]
+    known = {x.skill for x in cases}
+    bad = [k for k in skills if k not in known]
+    if bad:
+        raise ValueError(f"skills filter {bad} matches no case; skills present: {sorted(known)}")
+    cases = [x for x in cases if (not skills or x.skill in skills) and (not splits or x.split in splits)]
+    return [SkillTrialJob(case, seed * 1000 + i * 17 + k, world_config(c), trial_config(c), ScriptedConfig(),
+                          ExecConfig(retries=0, max_cycles=c.max_cycles))
+            for i, case in enumerate(cases) for k in range(placements)]
+
+
+def episode_specs(plans: Sequence[AssemblyPlan], c: SimConfig, seeds: int, seed: int) -> list[EpisodeJob]:
+    """Episode jobs: every plan x ``seeds`` trial seeds ``seed + k``."""
+    ex = ExecConfig(max_cycles=c.max_cycles, retries=c.retries)
+    return [EpisodeJob(plan, seed + k, world_config(c), trial_config(c), ScriptedConfig(), ex)
+            for plan in plans for k in range(seeds)]
