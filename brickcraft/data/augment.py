@@ -62,7 +62,7 @@ def _segmenter(s: AugmentSettings):
 
 
 def _case_step(entry: dict):
-    from brickcraft.evaluation.skill_cases import as_skill_case
+    from brickcraft.execution.cases import as_skill_case
     from brickcraft.reasoning.evalset import load_eval_case
 
     path = entry.get("case_file")

@@ -3,7 +3,7 @@
 A control loop calls :meth:`EpisodeRecorder.add` once per cycle with what it observed *before* acting and the
 action it sent; :meth:`EpisodeRecorder.finalize` stacks the buffers and writes one episode.
 :class:`RecordingPolicy` wraps any policy of the simulator's runner (``reset`` / ``act`` / ``done``) so that
-``brickcraft.sim.execute.run_skill_trial`` renders both cameras every cycle and every cycle is recorded, with
+``brickcraft.execution.trial.run_skill_trial`` renders both cameras every cycle and every cycle is recorded, with
 ground-truth masks from the workspace segmentation buffer.
 """
 

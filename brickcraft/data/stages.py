@@ -1,4 +1,4 @@
-"""Engine adapters of the data package: demonstration collection, augmentation, opening a store.
+"""Engine adapters of the data package: demonstration collection, augmentation, opening a store, training on it.
 
 Recipes map the per-episode stages over the process executor::
 
@@ -12,17 +12,19 @@ really recomputed.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from brickcraft.data.augment import AugmentSettings, augment_episode
-from brickcraft.data.collect import (DemoJob, DemoSettings, plan_demo_jobs, record_demo, recording_settings,
-                                     seen_cases, split_count)
+from brickcraft.data.collect import DemoJob, DemoSettings, plan_demo_jobs, record_demo, recording_settings, split_count
 from brickcraft.data.store import EpisodeStore, StoreError
+from brickcraft.data.train import TrainSettings, train_from_store
 from brickcraft.engine.codec import CodecError, register_codec
 from brickcraft.engine.stage import Stage, register
+from brickcraft.execution.cases import seen_cases
 
 
 def _decode_store(v: Any) -> EpisodeStore:
@@ -52,8 +54,9 @@ def _info(ctx: Any, msg: str, *args: Any) -> None:
 
 
 @dataclass
-class CollectConfig:
-    """Demonstration collection plan.
+class CollectConfig(DemoSettings):
+    """Demonstration collection plan: the recording settings (every :class:`DemoSettings` field) plus where and
+    how many.
 
     Attributes:
         out: dataset folder (created; an existing one is resumed).
@@ -62,7 +65,6 @@ class CollectConfig:
         skills: skills to collect.
         episodes_per_skill: demonstrations per skill, spread evenly over its structures.
         seed: collection seed (trial seeds derive from it, the case order and the repetition).
-        image_size, randomize, max_cycles, noise_*, align_noise_mm, masks, dart_xy_mm: see ``DemoSettings``.
     """
 
     out: str = "outputs/demos"
@@ -71,15 +73,6 @@ class CollectConfig:
     skills: list = field(default_factory=lambda: ["stack", "stack_offset", "beside"])
     episodes_per_skill: int = 230
     seed: int = 0
-    image_size: int = 96
-    randomize: bool = True
-    max_cycles: int = 200
-    noise_xy_mm: float = 2.0
-    noise_z_mm: float = 0.0
-    noise_yaw_deg: float = 2.0
-    align_noise_mm: float = 0.3
-    masks: bool = True
-    dart_xy_mm: float = 0.0
 
 
 @register("collect.demos")
@@ -99,8 +92,7 @@ class CollectDemosStage(Stage):
 
     def run(self, ctx: Any) -> dict[str, Any]:
         c = self.config
-        settings = DemoSettings(c.image_size, c.randomize, c.max_cycles, c.noise_xy_mm, c.noise_z_mm,
-                                c.noise_yaw_deg, c.align_noise_mm, c.masks, c.dart_xy_mm)
+        settings = DemoSettings(**{f.name: getattr(c, f.name) for f in fields(DemoSettings)})
         store = EpisodeStore.create(c.out, (c.image_size, c.image_size),
                                     creator={"stage": "collect.demos", "config": asdict(c)},
                                     recording=recording_settings(settings))
@@ -163,8 +155,9 @@ class CollectSummaryStage(Stage):
 
 
 @dataclass
-class AugmentConfig:
-    """Augmentation plan: which store and episodes, and the grounding pipeline (see ``AugmentSettings``).
+class AugmentConfig(AugmentSettings):
+    """Augmentation plan: the grounding pipeline (every :class:`AugmentSettings` field; ``overlay`` may also be
+    the overlay group's stage name, ``overlay.dim``) plus which store and episodes.
 
     Attributes:
         store: dataset folder.
@@ -172,7 +165,6 @@ class AugmentConfig:
         success_only: only successful demonstrations.
         limit: at most this many episodes (0 = all).
         overwrite: redo episodes whose layer exists.
-        overlay: ``dim`` / ``bbox`` (or the overlay group's stage name, ``overlay.dim``).
     """
 
     store: str = "outputs/demos"
@@ -181,13 +173,6 @@ class AugmentConfig:
     success_only: bool = True
     limit: int = 0
     overwrite: bool = False
-    overlay: str = "dim"
-    segmenter: str = "color"
-    tracker: str = "reseg"
-    checkpoint: str = ""
-    floor: float = 0.25
-    ramp_px: float = 10.0
-    thickness: int = 1
 
 
 @dataclass
@@ -220,7 +205,7 @@ class AugmentEpisodesStage(Stage):
         style = c.overlay.removeprefix("overlay.")  # a style name or the overlay group's stage name
         if style not in ("dim", "bbox"):
             raise ValueError(f"augment.episodes: overlay {c.overlay!r} cannot make a situated manual (dim, bbox)")
-        s = AugmentSettings(style, c.segmenter, c.tracker, c.checkpoint, c.floor, c.ramp_px, c.thickness)
+        s = AugmentSettings(**{**{f.name: getattr(c, f.name) for f in fields(AugmentSettings)}, "overlay": style})
         _info(ctx, "augment.episodes: %d episodes -> layer %s", len(refs), s.layer)
         return {"items": [AugmentItem(str(st.root), r.episode, s, c.overwrite) for r in refs], "store": str(st.root)}
 
@@ -292,3 +277,43 @@ class OpenStoreStage(Stage):
     def run(self, ctx: Any) -> dict[str, Any]:
         return {"store": EpisodeStore(self.config.path)}
 
+
+# --- training on a store ------------------------------------------------------------------------------------------
+@dataclass
+class TrainStageConfig(TrainSettings):
+    """``TrainSettings`` plus ``out``: training folder ("" = this node's run folder)."""
+
+    out: str = ""
+
+
+@register("train.diffusion")
+class TrainDiffusionStage(Stage):
+    """Train a diffusion policy on an episode store; outputs the final checkpoint path.
+
+    Cached on the store's digest + config + seed: a re-run reuses the trained checkpoint.
+    """
+
+    version = "1"
+    inputs = {"store": EpisodeStore}
+    outputs = {"checkpoint": str, "metrics": dict}
+    Config = TrainStageConfig
+
+    def run(self, ctx, store):
+        c = self.config
+        settings = TrainSettings(**{f.name: getattr(c, f.name) for f in fields(TrainSettings)})
+        out = Path(c.out) if c.out else Path(getattr(ctx, "run_dir", "outputs/train"))
+        prog = getattr(ctx, "progress", None)
+        wrap = (lambda steps: prog(steps, total=len(steps), desc="train")) if prog is not None else None
+        r = train_from_store(store, settings, out, int(getattr(ctx, "seed", 0)), wrap_steps=wrap)
+        m = {"train/final_loss": round(r.final_loss, 6), "train/samples_per_s": round(r.samples_per_s, 2),
+             "train/wall_s": round(r.wall_s, 2), "train/steps": r.steps, "train/episodes": r.num_episodes,
+             "train/resumed_from_step": r.resumed_from_step}
+        if r.rollouts:
+            m["train/rollout_success"] = round(r.rollouts[-1]["success_rate"], 4)
+            m["train/rollout_wall_s"] = round(r.rollout_wall_s, 2)
+        if hasattr(ctx, "add_metrics"):
+            ctx.add_metrics(m)
+        log = getattr(ctx, "log", None)
+        if log is not None:
+            log.info("trained %s: %s (loss curve %s)", settings.preset, r.checkpoint, r.loss_curve_png)
+        return {"checkpoint": str(Path(r.checkpoint).resolve()), "metrics": m}

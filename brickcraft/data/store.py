@@ -34,6 +34,7 @@ from typing import Any, Iterable, Iterator
 import numpy as np
 
 from brickcraft.atomic import atomic_path, atomic_write_bytes, sweep_stale
+from brickcraft.data.recording import stored_recording
 from brickcraft.data.store_meta import (  # StoreError, recording_diff: public here too
     StoreError, _json_default, _shown, read_index, read_meta, recording_diff)
 
@@ -192,10 +193,8 @@ class EpisodeStore:
         """The settings this store's episodes were recorded with, or None when unknown.
 
         ``meta.recording``, or for stores written before that field existed the creator record of their
-        collection; settings added since take their defaults (:func:`brickcraft.data.collect.stored_recording`).
+        collection; settings added since take their defaults (:func:`brickcraft.data.recording.stored_recording`).
         """
-        from brickcraft.data.collect import stored_recording  # the settings' schema lives with collection
-
         return stored_recording(self.meta)
 
     def check_recording(self, asked: dict[str, Any]) -> None:

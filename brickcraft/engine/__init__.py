@@ -2,7 +2,7 @@
 
 Public surface::
 
-    Stage, register, registry          the stage contract and registry (brickcraft.engine.stage)
+    Stage, register, registry          the stage contract (brickcraft.engine.stage) and registry (.plugins)
     RunContext, make_context           what ``Stage.run`` receives as ``ctx``
     Pipeline, StageNode, MapNode, LoopNode, Ref, Name, Value   programmatic pipelines
     load_recipe, validate_recipe, run_recipe, compose           recipes through Hydra
@@ -17,10 +17,12 @@ from brickcraft.engine.context import RunContext, make_context
 from brickcraft.engine.digest import UndigestableError, digest
 from brickcraft.engine.errors import EngineError, RecipeInvalid, RecipeLoadError, StageFailed, ValidationError
 from brickcraft.engine.executors import get_executor
-from brickcraft.engine.pipeline import LoopNode, MapNode, Name, Pipeline, Ref, StageNode, Value
+from brickcraft.engine.graph import LoopNode, MapNode, Name, Ref, StageNode, Value
+from brickcraft.engine.pipeline import Pipeline
+from brickcraft.engine.plugins import registry
 from brickcraft.engine.recipe import compose, load_recipe, run_recipe, validate_recipe
 from brickcraft.engine.runner import RunResult, derive_seed, run_pipeline
-from brickcraft.engine.stage import NoConfig, Stage, register, registry
+from brickcraft.engine.stage import NoConfig, Stage, register
 
 __all__ = [
     "Cache", "EngineError", "LoopNode", "MapNode", "Name", "NoConfig", "Pipeline", "RecipeInvalid", "RecipeLoadError",

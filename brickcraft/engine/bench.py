@@ -15,7 +15,8 @@ import time
 
 from brickcraft.engine.builtin_stages import CountStepStage, IdentityStage
 from brickcraft.engine.context import make_context
-from brickcraft.engine.pipeline import LoopNode, Pipeline, StageNode
+from brickcraft.engine.graph import LoopNode, StageNode
+from brickcraft.engine.pipeline import Pipeline
 
 
 def _body(k: int) -> dict[str, StageNode]:

@@ -19,6 +19,8 @@ import threading
 from concurrent.futures import ProcessPoolExecutor as _Pool
 from typing import Any, Callable, Iterable, Iterator, Sequence
 
+from brickcraft.atomic import pid_alive
+
 _WORKER: Any = None
 Wrap = Callable[[Iterable[Any], int], Iterator[Any]]
 
@@ -59,22 +61,6 @@ class SerialExecutor(Executor):
 _PR_SET_PDEATHSIG = 1  # from <linux/prctl.h>
 
 
-def _pid_alive(pid: int) -> bool:
-    """Whether ``pid`` runs (a zombie, dead but not yet reaped by its parent, counts as gone)."""
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    try:
-        with open(f"/proc/{pid}/stat", "rb") as f:
-            state = f.read().rsplit(b")", 1)[1].split()[0]
-    except (OSError, IndexError):
-        return True  # no /proc (macOS): trust kill(0)
-    return state not in (b"Z", b"X")
-
-
 def _set_pdeathsig() -> bool:
     """Linux: have the kernel SIGKILL this process when its parent exits. False where unavailable."""
     if not sys.platform.startswith("linux"):
@@ -98,7 +84,7 @@ def _watch_parent(parent_pid: int, start_ppid: int | None, sentinel: int | None,
                 break  # the parent's end of the pipe closed: it exited
         else:
             threading.Event().wait(interval)
-        if (start_ppid is not None and os.getppid() != start_ppid) or not _pid_alive(parent_pid):
+        if (start_ppid is not None and os.getppid() != start_ppid) or not pid_alive(parent_pid):
             break
     # No cleanup on purpose: the parent is gone, nobody will read what this worker would still produce, and
     # the stores' and artifacts' writers leave only hidden temporaries that their sweepers remove.
@@ -123,7 +109,7 @@ def die_with_parent(parent_pid: int, *, pdeathsig: bool = True, interval: float 
     start_ppid = os.getppid() if direct_child else None
     if direct_child and pdeathsig:
         _set_pdeathsig()  # tied to the direct parent: the pool's process, or the forkserver (which dies with it)
-    if not _pid_alive(parent_pid):
+    if not pid_alive(parent_pid):
         os._exit(70)  # the parent died before the death signal was armed
     parent = mp.parent_process() if direct_child else None
     sentinel = getattr(parent, "sentinel", None)

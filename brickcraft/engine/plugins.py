@@ -14,6 +14,8 @@ import importlib
 import logging
 from importlib.metadata import entry_points
 
+from brickcraft.engine.stage import Stage, register, registered_stages
+
 ENTRY_POINT_GROUP = "brickcraft.stages"
 _loaded = False
 log = logging.getLogger("brickcraft.engine")
@@ -30,8 +32,6 @@ def load_plugins() -> None:
         return
     _loaded = True
     importlib.import_module("brickcraft.stages_builtin")
-    from brickcraft.engine.stage import _REGISTRY, Stage, register
-
     for ep in entry_points(group=ENTRY_POINT_GROUP):
         if ep.value == "brickcraft.stages_builtin":
             continue
@@ -40,8 +40,15 @@ def load_plugins() -> None:
         except Exception as exc:
             log.warning("stage plugin %r (%s) failed to load: %s: %s", ep.name, ep.value, type(exc).__name__, exc)
             continue
-        if isinstance(obj, type) and issubclass(obj, Stage) and obj not in _REGISTRY.values():
+        # a class that registered itself on import keeps its own name
+        if isinstance(obj, type) and issubclass(obj, Stage) and obj not in registered_stages().values():
             register(ep.name)(obj)
+
+
+def registry() -> dict[str, type[Stage]]:
+    """Every registered stage (built-ins and entry points loaded)."""
+    load_plugins()
+    return registered_stages()
 
 
 def reset_plugins() -> None:

@@ -29,10 +29,12 @@ import yaml
 
 from brickcraft.atomic import atomic_write_text
 from brickcraft.engine.errors import RecipeInvalid, RecipeLoadError, ValidationError, did_you_mean, listing
-from brickcraft.engine.pipeline import EXECUTORS, REFUSED, Pipeline, find_targets, list_options
+from brickcraft.engine.executors import EXECUTORS
+from brickcraft.engine.graph import REFUSED, find_targets, list_options
+from brickcraft.engine.pipeline import Pipeline
 from brickcraft.engine.recipe_checks import (  # HYDRA_CODE, interpolated_roots: re-exported
-    ENGINE_KEYS, HYDRA_CODE, _hydra_code_override, _hydra_errors, _name_error, _safe_config_files,
-    _unknown_top_level, interpolated_roots)
+    ENGINE_KEYS, HYDRA_CODE, hydra_code_override, hydra_errors, interpolated_roots, name_error, safe_config_files,
+    unknown_top_level)
 from brickcraft.engine.runner import RunResult, run_pipeline
 from brickcraft.safeload import SafeLoadError, load_yaml_file
 
@@ -103,7 +105,7 @@ def compose(path: str | Path, overrides: Sequence[str] = ()) -> Any:
 
     path = Path(path)
     _check_file(path)
-    refused = [e for e in (_hydra_code_override(o) for o in overrides) if e is not None]
+    refused = [e for e in (hydra_code_override(o) for o in overrides) if e is not None]
     if refused:
         raise RecipeInvalid(refused, str(path))
     dirs = option_dirs_for(path)
@@ -114,7 +116,7 @@ def compose(path: str | Path, overrides: Sequence[str] = ()) -> Any:
     GlobalHydra.instance().clear()
     try:
         with initialize_config_dir(config_dir=str(path.resolve().parent), version_base="1.3",
-                                   job_name=path.stem), _safe_config_files():
+                                   job_name=path.stem), safe_config_files():
             return hydra_compose(config_name=path.stem, overrides=ovr, return_hydra_config=True)
     except SafeLoadError as exc:
         raise RecipeLoadError(f"{path}: malformed YAML in {exc}") from None
@@ -267,8 +269,8 @@ def validate_recipe(cfg: Any, option_dirs: Sequence[Path] = (), added: Sequence[
     raw_hydra = raw.pop("hydra", None)
     data, unresolved = _plain(cfg)
     errors = list(unresolved)
-    errors.extend(_unknown_top_level(raw, {k.split("/", 1)[0] for k in _choices(cfg)}, raw_hydra, set(added)))
-    errors.extend(_hydra_errors(cfg))
+    errors.extend(unknown_top_level(raw, {k.split("/", 1)[0] for k in _choices(cfg)}, raw_hydra, set(added)))
+    errors.extend(hydra_errors(cfg))
     for t in find_targets({k: v for k, v in raw.items() if k != "pipeline"}):
         errors.append(ValidationError("recipe", t, f"'_target_' is refused: {REFUSED}"))
     if unresolved:  # the wiring checks need the resolved values; still refuse any _target_ in the nodes
@@ -276,7 +278,7 @@ def validate_recipe(cfg: Any, option_dirs: Sequence[Path] = (), added: Sequence[
             errors.append(ValidationError("recipe", t, f"'_target_' is refused: {REFUSED}"))
         return errors
     if "name" in data:
-        bad = _name_error(data["name"])
+        bad = name_error(data["name"])
         if bad is not None:
             errors.append(bad)
     if "seed" in data and (not isinstance(data["seed"], int) or isinstance(data["seed"], bool)):

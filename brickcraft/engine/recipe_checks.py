@@ -2,7 +2,7 @@
 
 Hydra's launcher, sweeper, callbacks and logging configs can each instantiate code and the engine uses none of
 them, so setting them (in a file or an override) is refused like ``_target_``. Every YAML file Hydra reads while
-composing is first checked by :mod:`brickcraft.safeload` (:func:`_safe_config_files`). A top-level key must be an
+composing is first checked by :mod:`brickcraft.safeload` (:func:`safe_config_files`). A top-level key must be an
 engine key, a config group or a variable some interpolation reads (:func:`interpolated_roots`), and ``name`` must
 be a plain folder name. :mod:`brickcraft.engine.recipe` composes, validates and runs recipes with these checks.
 """
@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any, Collection, Iterator
 
 from brickcraft.engine.errors import ValidationError, did_you_mean, listing
-from brickcraft.engine.pipeline import REFUSED, find_targets
+from brickcraft.engine.graph import REFUSED, find_targets
 from brickcraft.safeload import SafeLoadError, load_yaml_file
 
 ENGINE_KEYS = ("seed", "cache", "cache_dir", "executor", "workers")
@@ -37,7 +37,7 @@ def _shown(full: str) -> str:
 
 
 @contextlib.contextmanager
-def _safe_config_files() -> Iterator[None]:
+def safe_config_files() -> Iterator[None]:
     """While composing, check every file Hydra reads from disk with the safe loader before OmegaConf sees it.
 
     OmegaConf expands YAML aliases into full copies (a 1 kB alias bomb in an option file takes minutes and GBs)
@@ -67,7 +67,7 @@ def _safe_config_files() -> Iterator[None]:
         source.load_config = original  # type: ignore[method-assign]
 
 
-def _hydra_code_override(o: str) -> ValidationError | None:
+def hydra_code_override(o: str) -> ValidationError | None:
     """An error for an override that sets a Hydra subtree able to instantiate code (``+hydra.callbacks.x=...``,
     ``hydra/launcher=...``, a ``_target_`` or ``()`` key under ``hydra``), else None."""
     key = o.split("=", 1)[0].strip().lstrip("+~").replace("/", ".")
@@ -119,8 +119,8 @@ def _strings(obj: Any) -> Iterator[str]:
             yield from _strings(v)
 
 
-def _unknown_top_level(raw: dict[str, Any], groups: set[str], also_read: Any = None,
-                       added: Collection[str] = ()) -> list[ValidationError]:
+def unknown_top_level(raw: dict[str, Any], groups: set[str], also_read: Any = None,
+                      added: Collection[str] = ()) -> list[ValidationError]:
     """Top-level keys of ``raw`` that are no engine key, no config group, not ``added`` by a ``+key=`` override
     and no variable that an interpolation in ``raw`` or ``also_read`` (the hydra node: ``hydra.run.dir:
     runs/${variant}``) reads."""
@@ -140,7 +140,7 @@ def _unknown_top_level(raw: dict[str, Any], groups: set[str], also_read: Any = N
     return errors
 
 
-def _hydra_errors(cfg: Any) -> list[ValidationError]:
+def hydra_errors(cfg: Any) -> list[ValidationError]:
     """Code-capable settings in the composed ``hydra`` node (from the recipe file, an option file, defaults)."""
     from omegaconf import DictConfig, OmegaConf
     from omegaconf.errors import OmegaConfBaseException
@@ -176,7 +176,7 @@ def _hydra_errors(cfg: Any) -> list[ValidationError]:
     return errors
 
 
-def _name_error(name: Any) -> ValidationError | None:
+def name_error(name: Any) -> ValidationError | None:
     """``name`` becomes the folder ``outputs/<name>/``: no separators, no leading dot, nothing that climbs out."""
     n = str(name)
     if not n or (not n.startswith(".") and not any(c in n for c in "/\\\0:") and n.strip() == n):

@@ -27,7 +27,7 @@ from brickcraft.engine.context import RunContext, Scope, progress
 from brickcraft.engine.digest import UndigestableError
 from brickcraft.engine.errors import RecipeInvalid, StageFailed, is_bad_input
 from brickcraft.engine.executors import get_executor
-from brickcraft.engine.pipeline import LoopNode, MapNode, Name, Pipeline, Ref, StageNode
+from brickcraft.engine.graph import Graph, LoopNode, MapNode, Name, Ref, StageNode
 from brickcraft.engine.validate import topo_order
 
 log = logging.getLogger("brickcraft.engine")
@@ -259,7 +259,7 @@ class _StageStep:
 class Compiled:
     """A pipeline compiled for repeated execution in one scope."""
 
-    def __init__(self, p: Pipeline, scope: Scope, path: str, opts: Options, stats: Stats, in_loop: bool) -> None:
+    def __init__(self, p: Graph, scope: Scope, path: str, opts: Options, stats: Stats, in_loop: bool) -> None:
         self.scope = scope
         self.steps: list[Any] = []
         for name in topo_order(p):
@@ -294,7 +294,7 @@ class Compiled:
 class MapPayload:
     """What a map worker needs (pickled to process / Ray workers)."""
 
-    body: Pipeline
+    body: Graph
     outer: dict[str, Any]
     item: str
     out: dict[str, Ref]
@@ -435,7 +435,7 @@ class _LoopStep:
 
 
 # ---------------------------------------------------------------- entry point
-def run_pipeline(p: Pipeline, seed: int = 0, run_dir: str | Path | None = None,
+def run_pipeline(p: Graph, seed: int = 0, run_dir: str | Path | None = None,
                  inputs: Mapping[str, Any] | None = None, *, cache: bool = True,
                  cache_dir: str | Path | None = None, executor: str = "serial", workers: int | None = None,
                  log_file: str | Path | None = None, source: str = "") -> RunResult:

@@ -117,9 +117,12 @@ def register(name: str):
     return deco
 
 
-def registry() -> dict[str, type[Stage]]:
-    """Every registered stage (built-ins and entry points loaded)."""
-    from brickcraft.engine.plugins import load_plugins
-
-    load_plugins()
+def registered_stages() -> dict[str, type[Stage]]:
+    """The stages registered so far, without importing plugins (:func:`brickcraft.engine.plugins.registry` loads
+    the built-ins and entry points first)."""
     return dict(_REGISTRY)
+
+
+def unregister(name: str) -> None:
+    """Forget the stage registered under ``name`` (tests that register throw-away stages)."""
+    _REGISTRY.pop(name, None)

@@ -13,16 +13,17 @@ from pathlib import Path
 from typing import Any, Mapping, get_args, get_origin
 
 from brickcraft.engine.errors import ValidationError, did_you_mean, listing
-from brickcraft.engine.pipeline import (REFUSED, Binding, LoopNode, MapNode, Name, Node, Pipeline, Ref, StageNode,
-                                        Value, config_dict)
+from brickcraft.engine.graph import (REFUSED, Binding, Graph, LoopNode, MapNode, Name, Node, Ref, StageNode,
+                                     Value, config_dict)
 from brickcraft.engine.ports import compatible, element_type, type_name, value_matches
-from brickcraft.engine.stage import Stage, registry
+from brickcraft.engine.plugins import registry
+from brickcraft.engine.stage import Stage
 
 _UNKNOWN = object()  # type of a binding whose producer has errors: no further type checks
 LOOP_OUTPUTS = {"cycles": int, "stopped_by": str}
 
 
-def check_pipeline(p: Pipeline, scope: Mapping[str, Any], path: str = "") -> list[ValidationError]:
+def check_pipeline(p: Graph, scope: Mapping[str, Any], path: str = "") -> list[ValidationError]:
     """All validation errors of ``p`` (``scope``: bare name -> type visible in it)."""
     errors: list[ValidationError] = list(p.parse_errors)
     reg = registry()
@@ -32,7 +33,7 @@ def check_pipeline(p: Pipeline, scope: Mapping[str, Any], path: str = "") -> lis
 
 
 # ---------------------------------------------------------------- stage classes and configs
-def _resolve(p: Pipeline, path: str, reg: dict[str, type[Stage]], errors: list[ValidationError]) -> None:
+def _resolve(p: Graph, path: str, reg: dict[str, type[Stage]], errors: list[ValidationError]) -> None:
     for name, node in p.nodes.items():
         where = f"{path}/{name}" if path else name
         if isinstance(node, StageNode):
@@ -230,7 +231,7 @@ def node_outputs(node: Node) -> dict[str, Any] | None:
     return out
 
 
-def _body_type(body: Pipeline, b: Binding, scope: Mapping[str, Any]) -> Any:
+def _body_type(body: Graph, b: Binding, scope: Mapping[str, Any]) -> Any:
     if isinstance(b, Ref) and b.node in body.nodes:
         outs = node_outputs(body.nodes[b.node])
         if outs is not None and b.port in outs:
@@ -240,7 +241,7 @@ def _body_type(body: Pipeline, b: Binding, scope: Mapping[str, Any]) -> Any:
     return _UNKNOWN
 
 
-def _binding_type(p: Pipeline, b: Binding, scope: Mapping[str, Any], where: str, key: str,
+def _binding_type(p: Graph, b: Binding, scope: Mapping[str, Any], where: str, key: str,
                   errors: list[ValidationError]) -> Any:
     """The type a binding produces, reporting unknown nodes/ports/names (``_UNKNOWN`` after an error)."""
     if isinstance(b, Value):
@@ -283,7 +284,7 @@ def _expect(src: Any, dst: Any, b: Binding, where: str, key: str, errors: list[V
 
 
 # ---------------------------------------------------------------- wiring
-def _check(p: Pipeline, scope: dict[str, Any], path: str, errors: list[ValidationError]) -> None:
+def _check(p: Graph, scope: dict[str, Any], path: str, errors: list[ValidationError]) -> None:
     for name, node in p.nodes.items():
         where = f"{path}/{name}" if path else name
         if isinstance(node, StageNode):
@@ -298,7 +299,7 @@ def _check(p: Pipeline, scope: dict[str, Any], path: str, errors: list[Validatio
                                       " (use a loop node with 'carry' for feedback)"))
 
 
-def _producers(p: Pipeline, t: Any) -> list[str]:
+def _producers(p: Graph, t: Any) -> list[str]:
     found = []
     for n, node in p.nodes.items():
         for port, pt in (node_outputs(node) or {}).items():
@@ -307,7 +308,7 @@ def _producers(p: Pipeline, t: Any) -> list[str]:
     return found
 
 
-def _check_stage(p: Pipeline, node: StageNode, scope: Mapping[str, Any], where: str,
+def _check_stage(p: Graph, node: StageNode, scope: Mapping[str, Any], where: str,
                  errors: list[ValidationError]) -> None:
     cls = getattr(node, "_cls", None)
     for port, b in node.inputs.items():
@@ -329,7 +330,7 @@ def _check_stage(p: Pipeline, node: StageNode, scope: Mapping[str, Any], where: 
                                           f"({type_name(t)}) of stage '{cls.name}' is not bound{hint}"))
 
 
-def _check_map(p: Pipeline, node: MapNode, scope: Mapping[str, Any], where: str,
+def _check_map(p: Graph, node: MapNode, scope: Mapping[str, Any], where: str,
                errors: list[ValidationError]) -> None:
     t = _binding_type(p, node.over, scope, where, "map.over", errors)
     elem: Any = Any
@@ -357,7 +358,7 @@ def _check_map(p: Pipeline, node: MapNode, scope: Mapping[str, Any], where: str,
         _binding_type(node.body, b, {}, where, f"out.{k}", errors)
 
 
-def _check_loop(p: Pipeline, node: LoopNode, scope: Mapping[str, Any], where: str,
+def _check_loop(p: Graph, node: LoopNode, scope: Mapping[str, Any], where: str,
                 errors: list[ValidationError]) -> None:
     body_scope: dict[str, Any] = {}
     for k, b in node.inputs.items():
@@ -409,7 +410,7 @@ def _deps(node: Node) -> list[str]:
     return [b.node for b in bs if isinstance(b, Ref)]
 
 
-def find_cycle(p: Pipeline) -> list[str] | None:
+def find_cycle(p: Graph) -> list[str] | None:
     """A dependency cycle among ``p``'s nodes as ``[a, b, ..., a]``, or None."""
     state: dict[str, int] = {}
     stack: list[str] = []
@@ -438,7 +439,7 @@ def find_cycle(p: Pipeline) -> list[str] | None:
     return None
 
 
-def topo_order(p: Pipeline) -> list[str]:
+def topo_order(p: Graph) -> list[str]:
     """Nodes in dependency order, ties kept in declaration order (the pipeline must be acyclic)."""
     order: list[str] = []
     done: set[str] = set()

@@ -91,10 +91,10 @@ def run_bench(n_frames: int = 60, size: int = 96, repeats: int = 3, use_unet: bo
     if use_unet:
         from brickcraft.perception.unet import UNetSegmenter
 
-        from brickcraft.perception.evaluate import resolve_checkpoint
+        from brickcraft.paths import resolve_weights
         from brickcraft.perception.segmentation import fill_structure_holes
 
-        unet = UNetSegmenter(resolve_checkpoint(checkpoint) if checkpoint else None, threads=1)
+        unet = UNetSegmenter(str(resolve_weights(checkpoint, "perception")) if checkpoint else None, threads=1)
 
         def unet_fill(rgb):
             return fill_structure_holes(unet(rgb), fill_holes_px)

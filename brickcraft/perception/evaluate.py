@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import re
 from typing import Callable
 
@@ -28,17 +27,8 @@ from brickcraft.perception.scenes import Scene, SceneConfig, SceneGenerator, ran
 from brickcraft.perception.segmentation import ColorSegmenter, fill_structure_holes, per_class_iou
 from brickcraft.perception.types import EntityMasks, iou
 from brickcraft.perception.verification import VerifyConfig, check_postcondition, check_precondition
+from brickcraft.paths import resolve_weights
 from brickcraft.sim.camera import nominal_workspace_camera
-
-
-def resolve_checkpoint(name: str) -> str:
-    """A checkpoint path, or a file name looked up in ``brickcraft/perception/weights/``."""
-    if os.path.exists(name):
-        return name
-    cand = os.path.join(os.path.dirname(os.path.abspath(__file__)), "weights", name)
-    if not os.path.exists(cand):
-        raise FileNotFoundError(f"U-Net checkpoint {name!r} is neither a path nor a file in {os.path.dirname(cand)}")
-    return cand
 
 
 def make_segmenter(name: str, checkpoint: str | None = None) -> Callable[[Scene], EntityMasks]:
@@ -127,7 +117,8 @@ def eval_alignment(segmenter: str, n: int = 200, seed: int = 7, cfg: AlignConfig
             "iou_ref": _summary(ious), "iou_ref_clipped": _summary(ious_clip), "grounded_frac": float(np.mean(ok)), "failures": reasons}
 
 
-def _wrong_variant(rng: np.random.Generator, tgt: Brick) -> tuple[Brick | None, str]:
+def wrong_variant(rng: np.random.Generator, tgt: Brick) -> tuple[Brick | None, str]:
+    """A wrong placement of ``tgt`` for the post-condition's false-accept measurement: (brick, kind)."""
     k = int(rng.integers(5))
     x, y, z = tgt.pos
     if k == 0:
@@ -189,7 +180,7 @@ def eval_verification(segmenter: str, n: int = 200, seed: int = 7, cfg: VerifyCo
             if right:
                 placed, kind = after, "right"
             else:
-                wb, kind = _wrong_variant(rng, tgt)
+                wb, kind = wrong_variant(rng, tgt)
                 placed = st if wb is None else st.with_brick(wb)
             hand_post = str(rng.choice(["away", "empty"]))
             sc1 = gen.sample(rng, structure=placed, target=None, offset_studs=off, camera=cam, hand=hand_post)
@@ -241,7 +232,7 @@ def main(argv: list[str] | None = None) -> None:
     if a.grey:
         kw["colors"] = (*SceneConfig().colors, "light_grey", "dark_grey")
     sc = SceneConfig(**kw)
-    ckpt = resolve_checkpoint(a.checkpoint) if a.checkpoint else None
+    ckpt = str(resolve_weights(a.checkpoint, "perception")) if a.checkpoint else None
     if a.what == "segmentation":
         res = eval_segmentation(a.segmenter, a.n, a.seed, sc, checkpoint=ckpt)
     elif a.what == "alignment":

@@ -7,6 +7,7 @@ they are. ``bbox``: boxes drawn around each mask (the paper's ablation). ``none`
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Callable
 
 import cv2
@@ -105,3 +106,18 @@ def make_overlay(style: str, rgb: np.ndarray, masks: EntityMasks | np.ndarray, *
     except KeyError:
         raise ValueError(f"unknown overlay {style!r}; known: {', '.join(OVERLAYS)}") from None
     return fn(rgb, masks, **kwargs)
+
+
+@dataclass
+class DimOptions:
+    """``overlay=dim``: ``floor``: brightness far outside the masks; ``ramp_px``: ramp width from the mask boundary."""
+
+    floor: float = 0.25
+    ramp_px: float = 10.0
+
+
+@dataclass
+class BBoxOptions:
+    """``overlay=bbox``: ``thickness``: box line width in pixels."""
+
+    thickness: int = 1

@@ -5,7 +5,7 @@ segment the live workspace frame, ECC-align the rendered structure onto it (-> M
 pre-condition. Every control cycle (:meth:`~PerceptionPipeline.on_cycle`): track {M_ref, M_grip, M_tgt} and
 overlay them -> the situated manual. After the skill (:meth:`~PerceptionPipeline.after_skill`): the visual
 post-condition, which decides whether the step is retried. A grounding failure or a failed pre-condition
-raises :class:`brickcraft.sim.execute.PerceptionError` (the step is classified ``perception``), never a crash.
+raises :class:`brickcraft.perception.types.PerceptionError` (the step is classified ``perception``), never a crash.
 
 ``oracle`` options read the simulator (segmentation buffer, ``World.engaged()``): with
 ``segmentation=oracle tracking=oracle verification=oracle`` the pipeline decides as the simulator-state runner
@@ -26,64 +26,17 @@ from typing import Any, Callable, Mapping
 
 import numpy as np
 
+from brickcraft.paths import resolve_weights
 from brickcraft.perception.alignment import AlignConfig, align_reference
-from brickcraft.perception.overlay import make_overlay
+from brickcraft.perception.overlay import BBoxOptions, DimOptions, make_overlay
 from brickcraft.perception.render import ReferenceRenderer, RenderConfig
 from brickcraft.perception.segmentation import ColorConfig, fill_structure_holes, segment_color, segment_oracle
 from brickcraft.perception.sheet import save_png, step_sheet
-from brickcraft.perception.tracking import SAM2_DEFAULT_MODEL_CFG, TrackConfig, load_sam2_predictor, make_tracker, \
-    sam2_unavailable
+from brickcraft.perception.tracking import Sam2Options, TrackOptions, load_sam2_predictor, make_tracker, track_config
 from brickcraft.perception.types import Condition, EntityMasks, Grounding, SituatedManual, VisualReference
-from brickcraft.perception.verification import VerifyConfig, check_oracle, check_postcondition, check_precondition, \
-    rank_placement
-
-
-@dataclass
-class UNetOptions:
-    """``checkpoint``: weights path ("" = the committed one); ``threads``: torch intra-op threads;
-    ``fill_holes_px``: fill background holes up to this many pixels enclosed by the structure mask (0: off)."""
-
-    checkpoint: str = ""
-    threads: int = 1
-    fill_holes_px: int = 40
-
-
-@dataclass
-class TrackOptions(TrackConfig):
-    """Tracker settings; ``segmenter`` / ``checkpoint`` belong to the stand-alone tracking stage and are ignored
-    here (the pipeline's trackers re-segment with the ``segmentation`` option)."""
-
-    segmenter: str = "unet"
-    checkpoint: str = ""
-
-
-@dataclass
-class Sam2Options(TrackConfig):
-    """The optional SAM 2 tracker (``tracking=sam2``): ``checkpoint`` = SAM 2 weights ("" = ``weights/
-    sam2.1_hiera_tiny.pt``), ``model_cfg``, ``device``; ``segmenter`` / ``segmenter_checkpoint`` are ignored
-    (the pipeline re-seeds with the ``segmentation`` option). Missing package or weights fail the config."""
-
-    checkpoint: str = ""
-    model_cfg: str = SAM2_DEFAULT_MODEL_CFG
-    device: str = "cpu"
-    segmenter: str = "unet"
-    segmenter_checkpoint: str = ""
-
-    def __post_init__(self) -> None:
-        why = sam2_unavailable(self.checkpoint, self.model_cfg)
-        if why:
-            raise ValueError(why)
-
-
-@dataclass
-class DimOptions:
-    floor: float = 0.25
-    ramp_px: float = 10.0
-
-
-@dataclass
-class BBoxOptions:
-    thickness: int = 1
+from brickcraft.perception.unet_config import UNetOptions
+from brickcraft.perception.verification import OracleVerifyOptions, VerifyConfig, check_oracle, check_postcondition, \
+    check_precondition, rank_placement
 
 
 @dataclass
@@ -93,7 +46,8 @@ class NoOptions:
 
 @dataclass
 class VisualOptions(VerifyConfig):
-    """Visual verification thresholds; ``mode`` (pre/post) is ignored: the pipeline checks both.
+    """Visual verification thresholds; ``mode`` (pre/post): what the ``verification.visual`` stage checks (the
+    pipeline checks both).
 
     ``post_warp``: which warp maps the rendered after-state into the after-image: ``step`` (the step's
     grounding, as ``check_postcondition``), ``after`` (a fresh ECC alignment of the rendered after-structure
@@ -155,14 +109,9 @@ def visual_postcondition(ref: VisualReference, observed: EntityMasks, grounding:
     return second
 
 
-def _verify(opts: VerifyConfig) -> VerifyConfig:
+def verify_config(opts: VerifyConfig) -> VerifyConfig:
     """The plain :class:`VerifyConfig` part of an options object."""
     return VerifyConfig(**{f.name: getattr(opts, f.name) for f in dataclasses.fields(VerifyConfig)})
-
-
-@dataclass
-class OracleVerifyOptions:
-    mode: str = "post"
 
 
 #: group -> option name -> options dataclass
@@ -247,23 +196,10 @@ def perception_config(segmentation: Mapping | None = None, alignment: Mapping | 
         spec = dict(spec) if spec else {"_stage_": defaults[g]}
         kw[g], kw[f"{g}_opts"] = _options(g, spec)
     if kw["segmentation"] == "unet" and not kw["segmentation_opts"].checkpoint and unet_checkpoint:
-        kw["segmentation_opts"].checkpoint = resolve_checkpoint(unet_checkpoint)
+        kw["segmentation_opts"].checkpoint = str(resolve_weights(unet_checkpoint, "perception"))
     if int(track_every) < 1:
         raise ValueError(f"perception: track_every must be >= 1, got {track_every}")
     return PerceptionConfig(**kw, render=render or RenderConfig(), track_every=int(track_every), sheets=sheets)
-
-
-WEIGHTS_DIR = Path(__file__).resolve().parent / "weights"
-
-
-def resolve_checkpoint(path: str) -> str:
-    """``path`` if it exists, else the file of that name in ``brickcraft/perception/weights/``."""
-    if Path(path).exists():
-        return str(path)
-    cand = WEIGHTS_DIR / path
-    if cand.exists():
-        return str(cand)
-    raise FileNotFoundError(f"U-Net checkpoint {path!r} not found (nor {cand})")
 
 
 def oracle_config(**kw) -> PerceptionConfig:
@@ -298,7 +234,7 @@ class StepPerception:
 
 
 class PerceptionPipeline:
-    """Grounding, tracking, overlay and verification for :func:`brickcraft.sim.execute.run_step`.
+    """Grounding, tracking, overlay and verification for :func:`brickcraft.execution.step.run_step`.
 
     Hooks used by the runner: ``before_skill(world, step)`` (raises ``PerceptionError``), ``on_cycle(world,
     step, obs, action)``, ``after_skill(world, step, truth_failure) -> bool`` (visual post-condition verdict).
@@ -306,7 +242,7 @@ class PerceptionPipeline:
     Args:
         cfg: the pipeline's options.
         sheets_dir: folder for ``step_XX.png`` picture sheets (None: none).
-        error: the exception class raised on grounding failures (default ``sim.execute.PerceptionError``).
+        error: the exception class raised on grounding failures (default ``types.PerceptionError``).
     """
 
     def __init__(self, cfg: PerceptionConfig | None = None, sheets_dir: str | Path | None = None,
@@ -314,7 +250,7 @@ class PerceptionPipeline:
         self.cfg = cfg or PerceptionConfig()
         self.sheets_dir = Path(sheets_dir) if sheets_dir is not None and self.cfg.sheets else None
         if error is None:
-            from brickcraft.sim.execute import PerceptionError as error
+            from brickcraft.perception.types import PerceptionError as error
         self.error = error
         self._renderer: ReferenceRenderer | None = None
         self._refs: dict[Any, VisualReference] = {}
@@ -416,12 +352,11 @@ class PerceptionPipeline:
         if not g.ok:
             self.grounding_reasons.append(g.reason)
         if c.verification == "visual":
-            pre, _ = check_precondition(ref, masks, g, _verify(c.verification_opts))
+            pre, _ = check_precondition(ref, masks, g, verify_config(c.verification_opts))
         else:
             pre = check_oracle(world.engaged(), step.before)
         opts = c.tracking_opts
-        tcfg = TrackConfig(opts.max_jump_px, opts.min_area_px, opts.reseed_every, opts.flow_preset,
-                           opts.clip_ref_to_structure, opts.flow_finest_scale)
+        tcfg = track_config(opts)
         if c.tracking == "oracle":
             ids = self._ids(world, step)
             self.tracker = make_tracker("oracle", cfg=tcfg, structure_ids=ids["structure"],
@@ -483,7 +418,7 @@ class PerceptionPipeline:
         if c.verification == "visual":
             masks = self._segment(frame)
             vo = c.verification_opts
-            post = visual_postcondition(self.current.reference, masks, self.current.grounding, _verify(vo),
+            post = visual_postcondition(self.current.reference, masks, self.current.grounding, verify_config(vo),
                                         vo.post_warp, c.alignment_opts)
         else:
             post = check_oracle(world.engaged(), step.after)

@@ -2,20 +2,21 @@
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field, fields
+from dataclasses import dataclass, field, fields
 from typing import Any
 
 from brickcraft.engine.codec import register_dataclasses
 from brickcraft.engine.stage import Stage, register
 from brickcraft.perception.alignment import AlignConfig, align_reference
-from brickcraft.perception.overlay import overlay_bbox, overlay_dim, overlay_none
-from brickcraft.perception.pipeline import OPTIONS, PerceptionConfig, perception_config
+from brickcraft.perception.overlay import BBoxOptions, DimOptions, overlay_bbox, overlay_dim, overlay_none
+from brickcraft.perception.pipeline import (OPTIONS, PerceptionConfig, VisualOptions, perception_config, verify_config,
+                                           visual_postcondition)
 from brickcraft.perception.render import ReferenceRenderer, RenderConfig
 from brickcraft.perception.segmentation import ColorConfig, segment_color, segment_oracle
-from brickcraft.perception.tracking import SAM2_DEFAULT_MODEL_CFG, TrackConfig, make_tracker, sam2_unavailable
-from brickcraft.perception.unet_config import TrainConfig
+from brickcraft.perception.tracking import Sam2Options, TrackOptions, make_tracker, track_config
+from brickcraft.perception.unet_config import TrainConfig, UNetOptions
 from brickcraft.perception.types import Condition, EntityMasks, Grounding, SituatedManual, VisualReference
-from brickcraft.perception.verification import VerifyConfig, check_oracle, check_postcondition, check_precondition
+from brickcraft.perception.verification import OracleVerifyOptions, check_oracle, check_precondition
 from brickcraft.reasoning.plan import PlanStep
 from brickcraft.sim.camera import CameraModel, Frame
 
@@ -78,16 +79,6 @@ class ColorSegmentationStage(Stage):
         return {"masks": segment_color(frame.rgb, self.config)}
 
 
-@dataclass
-class UNetStageConfig:
-    """``checkpoint``: weights path ("" = the committed checkpoint); ``threads``: torch threads;
-    ``fill_holes_px``: fill background holes up to this size enclosed by the structure mask (0: off)."""
-
-    checkpoint: str = ""
-    threads: int = 1
-    fill_holes_px: int = 40
-
-
 _UNETS: dict[str, Any] = {}
 
 
@@ -108,7 +99,7 @@ class UNetSegmentationStage(Stage):
     seeded = False
     inputs = {"frame": Frame}
     outputs = {"masks": EntityMasks}
-    Config = UNetStageConfig
+    Config = UNetOptions
     input_files = {"checkpoint": "file"}
 
     def run(self, ctx: Any, frame: Frame) -> dict[str, Any]:
@@ -166,20 +157,6 @@ class ECCAlignmentStage(Stage):
 
 
 # --- tracking ------------------------------------------------------------------------------------------------------
-@dataclass
-class TrackStageConfig:
-    """Tracking stage settings: the segmenter used for re-segmentation / re-seeding plus :class:`TrackConfig`."""
-
-    segmenter: str = "unet"
-    checkpoint: str = ""
-    max_jump_px: float = 12.0
-    min_area_px: int = 3
-    reseed_every: int = 5
-    flow_preset: str = "ultrafast"
-    clip_ref_to_structure: bool = True
-    flow_finest_scale: int = 0
-
-
 def _segmenter(name: str, checkpoint: str = ""):
     if name == "unet":
         return _unet(checkpoint, 1)
@@ -195,7 +172,7 @@ class _TrackStage(Stage):
     inputs = {"frame": Frame, "grounding": Grounding, "state": Any, "masks": EntityMasks, "ids": dict}
     optional_inputs = frozenset({"state", "masks", "ids"})
     outputs = {"masks": EntityMasks, "state": Any}
-    Config = TrackStageConfig
+    Config = TrackOptions
     input_files = {"checkpoint": "file"}  # the U-Net weights of the re-segmentation
     kind = ""
 
@@ -203,8 +180,7 @@ class _TrackStage(Stage):
             ids: dict | None = None) -> dict[str, Any]:
         c = self.config
         if state is None:
-            tcfg = TrackConfig(c.max_jump_px, c.min_area_px, c.reseed_every, c.flow_preset, c.clip_ref_to_structure,
-                               c.flow_finest_scale)
+            tcfg = track_config(c)
             if self.kind == "oracle":
                 if ids is None:
                     raise ValueError("tracking.oracle needs the ids input")
@@ -227,30 +203,6 @@ for _kind in ("reseg", "flow", "oracle"):
     register(f"tracking.{_kind}")(_cls)
 
 
-@dataclass
-class Sam2TrackStageConfig:
-    """The optional SAM 2 tracker: ``checkpoint`` = SAM 2 weights ("" = ``brickcraft/perception/weights/
-    sam2.1_hiera_tiny.pt``, not committed), ``model_cfg`` = its SAM 2 model config, ``device`` = torch device;
-    ``segmenter`` / ``segmenter_checkpoint`` = the segmenter (and U-Net weights) for the first frame and
-    re-seeding; the rest as :class:`TrackConfig`. Refuses (at validation) when ``sam2`` or the weights are missing.
-    """
-
-    checkpoint: str = ""
-    model_cfg: str = SAM2_DEFAULT_MODEL_CFG
-    device: str = "cpu"
-    segmenter: str = "unet"
-    segmenter_checkpoint: str = ""
-    max_jump_px: float = 12.0
-    min_area_px: int = 3
-    reseed_every: int = 5
-    clip_ref_to_structure: bool = True
-
-    def __post_init__(self) -> None:
-        why = sam2_unavailable(self.checkpoint, self.model_cfg)
-        if why:
-            raise ValueError(why)
-
-
 _SAM2: dict[tuple, Any] = {}
 
 
@@ -258,7 +210,7 @@ _SAM2: dict[tuple, Any] = {}
 class TrackSam2Stage(_TrackStage):
     """Mask tracking: sam2 (optional; needs the sam2 package and local weights)."""
 
-    Config = Sam2TrackStageConfig
+    Config = Sam2Options
     input_files = {"segmenter_checkpoint": "file"}  # the SAM 2 weights are checked by the config itself
     kind = "sam2"
 
@@ -271,8 +223,7 @@ class TrackSam2Stage(_TrackStage):
             key = (c.checkpoint, c.model_cfg, c.device)
             if key not in _SAM2:
                 _SAM2[key] = load_sam2_predictor(c.checkpoint, c.model_cfg, c.device)
-            tcfg = TrackConfig(max_jump_px=c.max_jump_px, min_area_px=c.min_area_px, reseed_every=c.reseed_every,
-                               clip_ref_to_structure=c.clip_ref_to_structure)
+            tcfg = track_config(c)
             state = make_tracker("sam2", _segmenter(c.segmenter, c.segmenter_checkpoint), tcfg,
                                  sam2={"predictor": _SAM2[key]})
             out = state.reset(frame.rgb, grounding.mask_ref, masks)
@@ -282,21 +233,6 @@ class TrackSam2Stage(_TrackStage):
 
 
 # --- overlay -------------------------------------------------------------------------------------------------------
-@dataclass
-class DimConfig:
-    """``floor``: brightness far outside the masks; ``ramp_px``: ramp width from the mask boundary."""
-
-    floor: float = 0.25
-    ramp_px: float = 10.0
-
-
-@dataclass
-class BBoxConfig:
-    """``thickness``: box line width in pixels."""
-
-    thickness: int = 1
-
-
 @register("overlay.dim")
 class DimOverlayStage(Stage):
     """Situated manual: everything but reference, gripper and target dimmed to 25 % (10-px ramp)."""
@@ -305,7 +241,7 @@ class DimOverlayStage(Stage):
     seeded = False
     inputs = {"frame": Frame, "masks": EntityMasks}
     outputs = {"manual": SituatedManual}
-    Config = DimConfig
+    Config = DimOptions
 
     def run(self, ctx: Any, frame: Frame, masks: EntityMasks) -> dict[str, Any]:
         return {"manual": overlay_dim(frame.rgb, masks, self.config.floor, self.config.ramp_px)}
@@ -319,7 +255,7 @@ class BBoxOverlayStage(Stage):
     seeded = False
     inputs = {"frame": Frame, "masks": EntityMasks}
     outputs = {"manual": SituatedManual}
-    Config = BBoxConfig
+    Config = BBoxOptions
 
     def run(self, ctx: Any, frame: Frame, masks: EntityMasks) -> dict[str, Any]:
         return {"manual": overlay_bbox(frame.rgb, masks, self.config.thickness)}
@@ -339,44 +275,31 @@ class NoOverlayStage(Stage):
 
 
 # --- verification --------------------------------------------------------------------------------------------------
-@dataclass
-class VisualVerifyConfig(VerifyConfig):
-    """``mode``: ``pre`` or ``post``; plus the IoU thresholds of :class:`VerifyConfig`."""
-
-    mode: str = "post"
-
-
 @register("verification.visual")
 class VisualVerificationStage(Stage):
-    """Pre-condition (observed structure = expected before) or post-condition (= expected after)."""
+    """Pre-condition (observed structure = expected before) or post-condition (= expected after), with the
+    perception pipeline's rule (``post_warp``, default alignment settings for the ``after`` warp)."""
 
-    version = "1"
+    version = "2"  # 2: the post-condition follows post_warp (default either), as the pipeline's
     seeded = False
     inputs = {"reference": VisualReference, "masks": EntityMasks, "grounding": Grounding}
     optional_inputs = frozenset({"grounding"})
     outputs = {"condition": Condition}
-    Config = VisualVerifyConfig
+    Config = VisualOptions
 
     def run(self, ctx: Any, reference: VisualReference, masks: EntityMasks,
             grounding: Grounding | None = None) -> dict[str, Any]:
         c = self.config
-        vc = VerifyConfig(**{k: v for k, v in asdict(c).items() if k != "mode"})
+        vc = verify_config(c)
         if c.mode == "pre":
             cond, _ = check_precondition(reference, masks, grounding, vc)
         elif c.mode == "post":
             if grounding is None:
                 _, grounding = check_precondition(reference, masks, None, vc)
-            cond = check_postcondition(reference, masks, grounding, vc)
+            cond = visual_postcondition(reference, masks, grounding, vc, c.post_warp)
         else:
             raise ValueError(f"verification.visual: mode must be 'pre' or 'post', got {c.mode!r}")
         return {"condition": cond}
-
-
-@dataclass
-class OracleVerifyConfig:
-    """``mode``: ``pre`` (compare with the step's ``before``) or ``post`` (with ``after``)."""
-
-    mode: str = "post"
 
 
 @register("verification.oracle")
@@ -388,7 +311,7 @@ class OracleVerificationStage(Stage):
     cacheable = False
     inputs = {"step": PlanStep, "engaged": dict}
     outputs = {"condition": Condition}
-    Config = OracleVerifyConfig
+    Config = OracleVerifyOptions
 
     def run(self, ctx: Any, step: PlanStep, engaged: dict) -> dict[str, Any]:
         if self.config.mode not in ("pre", "post"):

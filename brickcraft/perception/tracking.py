@@ -17,6 +17,7 @@ current gripper / held-brick pixels`` and differs in how it keeps the gripper an
 
 from __future__ import annotations
 
+import dataclasses
 import importlib.util
 from dataclasses import dataclass
 from pathlib import Path
@@ -25,6 +26,7 @@ from typing import Callable, Iterable
 import cv2
 import numpy as np
 
+from brickcraft.paths import weights_dir
 from brickcraft.perception.segmentation import segment_oracle
 from brickcraft.perception.types import EntityMasks
 
@@ -234,7 +236,7 @@ class OracleTracker(_Base):
 
 # --- SAM 2 (optional) -----------------------------------------------------------------------------------------
 #: Where ``checkpoint: ""`` looks for the SAM 2 weights (not committed: download them there).
-SAM2_DEFAULT_CHECKPOINT = Path(__file__).resolve().parent / "weights" / "sam2.1_hiera_tiny.pt"
+SAM2_DEFAULT_CHECKPOINT = weights_dir("perception") / "sam2.1_hiera_tiny.pt"
 SAM2_DEFAULT_MODEL_CFG = "configs/sam2.1/sam2.1_hiera_t.yaml"
 SAM2_INSTALL = "pip install 'git+https://github.com/facebookresearch/sam2.git'"
 SAM2_WEIGHTS_URL = "https://dl.fbaipublicfiles.com/segment_anything_2/092824/sam2.1_hiera_tiny.pt"
@@ -368,3 +370,37 @@ def make_tracker(kind: str, segmenter: Segmenter | None = None, cfg: TrackConfig
     if kind == "oracle":
         return OracleTracker(cfg=cfg, **oracle_ids)
     raise ValueError(f"unknown tracker {kind!r}; known: reseg, flow, oracle, sam2")
+
+
+def track_config(opts: TrackConfig) -> TrackConfig:
+    """The plain :class:`TrackConfig` part of a tracker's options (:class:`TrackOptions`, :class:`Sam2Options`)."""
+    return TrackConfig(**{f.name: getattr(opts, f.name) for f in dataclasses.fields(TrackConfig)})
+
+
+@dataclass
+class TrackOptions(TrackConfig):
+    """Tracker settings (``tracking=reseg|flow|oracle``): :class:`TrackConfig` plus the segmenter that the
+    stand-alone tracking stage re-segments with (``segmenter``: unet | color, ``checkpoint``: its U-Net weights);
+    the perception pipeline ignores those two and re-segments with its ``segmentation`` option."""
+
+    segmenter: str = "unet"
+    checkpoint: str = ""
+
+
+@dataclass
+class Sam2Options(TrackConfig):
+    """The optional SAM 2 tracker (``tracking=sam2``): ``checkpoint`` = SAM 2 weights ("" = ``weights/
+    sam2.1_hiera_tiny.pt``, not committed), ``model_cfg``, ``device``; ``segmenter`` / ``segmenter_checkpoint``:
+    what the tracking stage re-seeds with (the pipeline uses its ``segmentation`` option instead); the rest as
+    :class:`TrackConfig`. Missing package or weights fail the config (so validation refuses the recipe)."""
+
+    checkpoint: str = ""
+    model_cfg: str = SAM2_DEFAULT_MODEL_CFG
+    device: str = "cpu"
+    segmenter: str = "unet"
+    segmenter_checkpoint: str = ""
+
+    def __post_init__(self) -> None:
+        why = sam2_unavailable(self.checkpoint, self.model_cfg)
+        if why:
+            raise ValueError(why)

@@ -24,6 +24,7 @@ from torch.nn import functional as F
 from brickcraft.atomic import atomic_path
 from brickcraft.checkpoint_io import UNET, UNET_FORMAT, CheckpointError, kind_of, load_payload
 from brickcraft.perception.types import EntityMasks
+from brickcraft.paths import portable_path
 from brickcraft.perception.unet_config import DEFAULT_CHECKPOINT, TrainConfig
 
 NUM_CLASSES = 4
@@ -229,21 +230,11 @@ def train_unet(cfg: TrainConfig, progress: Callable | None = None, log: Callable
     metrics.update(train_s=round(time.time() - t0, 1), n_train=cfg.n_train, n_val=cfg.n_val)
     train_meta = {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(cfg).items() if k != "out"}
     if train_meta.get("init"):
-        train_meta["init"] = _portable_path(train_meta["init"])
+        train_meta["init"] = portable_path(train_meta["init"])  # no machine folders in checkpoints
     save_checkpoint(model, cfg.out, meta={"train": train_meta,
                                           "val": metrics})
     log(json.dumps(metrics))
     return metrics
-
-
-def _portable_path(path: str) -> str:
-    """``path`` relative to the repository root when it lies inside it (checkpoints must not record a machine's
-    folders), else as given."""
-    root = Path(__file__).resolve().parents[2]
-    try:
-        return Path(path).resolve().relative_to(root).as_posix()
-    except ValueError:
-        return str(path)
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -3,10 +3,25 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
+from brickcraft.paths import weights_dir
 
 #: The committed checkpoint.
-DEFAULT_CHECKPOINT = Path(__file__).with_name("weights") / "unet_seg.pt"
+DEFAULT_CHECKPOINT = weights_dir("perception") / "unet_seg.pt"
+
+
+@dataclass
+class UNetOptions:
+    """How the U-Net segmenter runs (``segmentation=unet``: the stage and the perception pipeline).
+
+    Attributes:
+        checkpoint: weights path or a file name in ``brickcraft/perception/weights/`` ("" = the committed one).
+        threads: torch intra-op threads.
+        fill_holes_px: fill background holes up to this many pixels enclosed by the structure mask (0: off).
+    """
+
+    checkpoint: str = ""
+    threads: int = 1
+    fill_holes_px: int = 40
 
 
 @dataclass

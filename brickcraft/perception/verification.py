@@ -301,3 +301,10 @@ def check_oracle(engaged: Mapping[str, tuple], expected: Structure) -> Condition
         reasons.append(f"unexpected {', '.join(extra)}")
     return Condition(not reasons, float(score), "; ".join(reasons),
                      {"missing": missing, "misplaced": wrong, "extra": extra})
+
+
+@dataclass
+class OracleVerifyOptions:
+    """``verification=oracle``: ``mode``: ``pre`` (compare with the step's ``before``) or ``post`` (``after``)."""
+
+    mode: str = "post"

@@ -17,6 +17,11 @@ finger_thickness_m: 0.008
 finger_width_m: 0.016
 finger_depth_m: 0.012
 clearance_m: 0.08
+hand: true                            # the hand (palm) in the operability swept volume; sizes: the sim's panda_long
+hand_half_along_m: 0.106
+hand_half_across_m: 0.036
+hand_above_grasp_m: 0.075
+grasp_below_top_m: 0.0056
 duplo_clutch_n: 1.0                   # clutch capacity per Duplo stud, N (docs/reasoning.md)
 system_clutch_n: 0.98                 # StableLego's T = 100 gf per stud
 bend_k: 5.0                           # per-joint bending allowance, clutch * pitch units

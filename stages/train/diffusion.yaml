@@ -1,4 +1,4 @@
-# Train a diffusion policy on an episode store (brickcraft.skills.train_stage, docs/learned.md).
+# Train a diffusion policy on an episode store (brickcraft.data.train, docs/learned.md).
 _stage_: train.diffusion
 preset: small          # small | resnet18 (BrickCraft) | gi_dp | gi_dp_resnet18 (recipes/train.yaml: from policy=)
 policy: {}             # nested overrides of the preset, e.g. {unet: {down_dims: [64, 128, 256]}}

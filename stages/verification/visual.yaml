@@ -17,3 +17,4 @@ post_rank_margin: 0.02
 post_rank_window_px: 2
 post_rank_score: corr   # corr (blurred-mask correlation) or iou
 post_rank_blur_px: 1.0
+post_warp: either        # post: the step's warp, a fresh alignment of the after-state, or either (docs/pixels.md)

@@ -1,5 +1,8 @@
 """Training the diffusion policy from an episode store (domain side of the ``train.diffusion`` stage).
 
+It lives in ``data`` because it joins the layers below: the store, the policy (``skills``) and, with
+``rollouts > 0``, closed-loop trials (``execution``).
+
 :func:`train_from_store` builds the training set from an :class:`~brickcraft.data.store.EpisodeStore`
 (``manual_<overlay>`` layer as the workspace view for BrickCraft; raw frames + goal images for GI-DP), builds
 the policy from a preset (+ overrides), and runs :func:`~brickcraft.skills.diffusion.train_policy` with
@@ -36,7 +39,7 @@ class TrainSettings:
         num_threads: torch threads (1 on a shared machine).
         resume: continue from ``<out>/checkpoints/latest.pt`` when present.
         rollouts: small closed-loop rollouts after every periodic checkpoint and at the end: this many single-step
-            trials (``brickcraft.skills.rollouts``; ``rollouts.jsonl`` + ``rollouts.png``). 0 = off.
+            trials (``brickcraft.execution.rollouts``; ``rollouts.jsonl`` + ``rollouts.png``). 0 = off.
         rollout_split: structures of those trials (``seen`` | ``unseen``).
         rollout_eval_dir: evaluation-set folder of those trials.
         rollout_max_cycles: cycle limit of each of those trials.
@@ -136,7 +139,7 @@ def train_from_store(store: Any, s: TrainSettings, out_dir: str | Path, seed: in
     _patch_extra(policy, info)
     hook = None
     if s.rollouts > 0:
-        from brickcraft.skills.rollouts import RolloutHook
+        from brickcraft.execution.rollouts import RolloutHook  # imports torch-heavy trial code only when asked
 
         hook = RolloutHook(out, s.preset, s.overlay, s.rollouts, s.rollout_split, s.rollout_eval_dir,
                            policy_overrides=s.policy, max_cycles=s.rollout_max_cycles)

@@ -1,0 +1,63 @@
+"""What a demonstration store records about how it was recorded: :class:`DemoSettings` and its ``meta.json`` form.
+
+Plain data (no simulator, no closed loop), so the store can check a resumed collection's settings without
+importing collection itself.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from typing import Any
+
+
+@dataclass
+class DemoSettings:
+    """Everything about a demonstration except its case and seed (picklable, for process pools).
+
+    Attributes:
+        image_size: workspace and wrist image size (pixels, square).
+        randomize: randomize placement, camera, light, distractors, feeder (the sim's TrialConfig defaults).
+        max_cycles: policy cycle limit.
+        noise_xy_mm, noise_z_mm, noise_yaw_deg: expert waypoint noise on the free-space waypoints.
+        align_noise_mm: noise on the aligned / press waypoints (keep below the 3 mm capture tolerance).
+        masks: record ground-truth masks.
+        dart_xy_mm: DART-style executed x/y perturbation during the descent (``ScriptedConfig.dart_xy_mm``;
+            the recorded action is the unperturbed one).
+    """
+
+    image_size: int = 96
+    randomize: bool = True
+    max_cycles: int = 200
+    noise_xy_mm: float = 2.0
+    noise_z_mm: float = 0.0
+    noise_yaw_deg: float = 2.0
+    align_noise_mm: float = 0.3
+    masks: bool = True
+    dart_xy_mm: float = 0.0
+
+
+#: The demonstrating policy, recorded with the settings (the scripted expert is the only one collection runs).
+POLICY = "scripted_expert"
+
+
+def recording_settings(settings: DemoSettings) -> dict[str, Any]:
+    """What ``meta.json`` records as ``recording``: every :class:`DemoSettings` field plus the policy."""
+    return {**asdict(settings), "policy": POLICY}
+
+
+def stored_recording(meta: dict[str, Any]) -> dict[str, Any] | None:
+    """The recording settings a store's ``meta.json`` records, or None when it records none.
+
+    ``meta.recording`` where present. A store written before that field existed has its settings in the creator
+    record its collection wrote: ``collect.demos`` stored its whole config as ``creator.config``,
+    :func:`collect_demos` its settings as ``creator.settings``. Either way a :class:`DemoSettings` field added
+    since the store was written takes its default, which is how that store was recorded.
+    """
+    rec = meta.get("recording")
+    if not isinstance(rec, dict):
+        creator = meta.get("creator") if isinstance(meta.get("creator"), dict) else {}
+        src = creator.get("config") if creator.get("stage") == "collect.demos" else creator.get("settings")
+        if not isinstance(src, dict):
+            return None
+        rec = {**{k: src[k] for k in asdict(DemoSettings()) if k in src}, "policy": POLICY}
+    return {**recording_settings(DemoSettings()), **rec}
