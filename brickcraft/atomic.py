@@ -106,7 +106,8 @@ def atomic_savez(path: PathLike, compressed: bool = True, **arrays: Any) -> Path
     return atomic_save(path, write)
 
 
-def _pid_alive(pid: int) -> bool:
+def pid_alive(pid: int) -> bool:
+    """Whether process ``pid`` runs (a zombie, dead but not yet reaped by its parent, counts as gone)."""
     if pid == os.getpid():
         return True
     try:
@@ -115,7 +116,12 @@ def _pid_alive(pid: int) -> bool:
         return False
     except PermissionError:
         return True
-    return True
+    try:
+        with open(f"/proc/{pid}/stat", "rb") as f:
+            state = f.read().rsplit(b")", 1)[1].split()[0]
+    except (OSError, IndexError):
+        return True  # no /proc (macOS): trust kill(0)
+    return state not in (b"Z", b"X")
 
 
 def sweep_stale(folder: PathLike, recursive: bool = False) -> list[Path]:
@@ -129,7 +135,7 @@ def sweep_stale(folder: PathLike, recursive: bool = False) -> list[Path]:
     removed = []
     for p in (root.rglob(".*.tmp-*") if recursive else root.glob(".*.tmp-*")):
         m = _STALE.match(p.name)
-        if m and p.is_file() and not _pid_alive(int(m.group(1))):
+        if m and p.is_file() and not pid_alive(int(m.group(1))):
             _remove(p)
             removed.append(p)
     return removed

@@ -151,7 +151,7 @@ def _validate(args: argparse.Namespace) -> int:
 
 def _stages(stages_dir: Path) -> int:
     from brickcraft.engine.ports import type_name
-    from brickcraft.engine.stage import registry
+    from brickcraft.engine import registry
     from brickcraft.safeload import SafeLoadError, load_yaml_file
 
     options: dict[str, list[str]] = {}

@@ -191,6 +191,16 @@ def _expanded_size(root: Node, limit: int, source: str) -> int:
     return sizes[id(root)]
 
 
+def _decoded(text: Union[str, bytes], source: str) -> str:
+    """``text`` as str: bytes decoded as UTF-8, a leading BOM dropped."""
+    if isinstance(text, bytes):
+        try:
+            text = text.decode("utf-8-sig")
+        except UnicodeDecodeError as exc:
+            raise SafeLoadError(source, f"not UTF-8: {exc}") from None
+    return text[1:] if text.startswith(BOM) else text
+
+
 def load_yaml(text: Union[str, bytes], source: str = "<yaml>", *, allow_aliases: bool = False,
               max_expanded_nodes: int = MAX_EXPANDED_NODES, max_nodes: Optional[int] = None,
               plain_keys: Collection[str] = ()) -> Any:
@@ -213,13 +223,7 @@ def load_yaml(text: Union[str, bytes], source: str = "<yaml>", *, allow_aliases:
     Raises:
         SafeLoadError: naming the source, the line and, for a duplicate, the key.
     """
-    if isinstance(text, bytes):
-        try:
-            text = text.decode("utf-8-sig")
-        except UnicodeDecodeError as exc:
-            raise SafeLoadError(source, f"not UTF-8: {exc}") from None
-    if text.startswith(BOM):
-        text = text[1:]
+    text = _decoded(text, source)
     loader = _make_loader(source, allow_aliases, frozenset(plain_keys), max_nodes)(text)
     try:
         node = loader.get_single_node()
@@ -308,13 +312,7 @@ def load_json(text: Union[str, bytes], source: str = "<json>") -> Any:
     Raises:
         SafeLoadError: naming the source, the line and, for a duplicate, the key.
     """
-    if isinstance(text, bytes):
-        try:
-            text = text.decode("utf-8-sig")
-        except UnicodeDecodeError as exc:
-            raise SafeLoadError(source, f"not UTF-8: {exc}") from None
-    if text.startswith(BOM):
-        text = text[1:]
+    text = _decoded(text, source)
     try:
         return json.loads(text, object_pairs_hook=_refuse_duplicates)
     except _DuplicateKey:

@@ -12,21 +12,11 @@ from brickcraft.bricks.model import Brick, Structure
 from brickcraft.bricks.tau import SkillSet, Tau
 from brickcraft.engine.codec import register_dataclass, register_dataclasses
 from brickcraft.engine.stage import Stage, register
+from brickcraft.paths import resolve_repo_path
 
 # Cache codecs of the bricks artifacts (stable names; the derived brick index is rebuilt by Structure itself).
 register_dataclasses("bricks", BrickType, Brick, Tau, SkillSet)
 register_dataclass("bricks.Structure", Structure, exclude=("_index",))
-
-_REPO_ROOT = Path(__file__).resolve().parents[2]
-
-
-def resolve_design_path(path: str | Path) -> Path:
-    """``path`` as given when it exists, else relative to the repository root (for ``designs/...``)."""
-    p = Path(path)
-    if p.exists() or p.is_absolute():
-        return p
-    alt = _REPO_ROOT / p
-    return alt if alt.exists() else p
 
 
 @register("design.load")
@@ -42,14 +32,14 @@ class DesignLoad(Stage):
     @classmethod
     def resolve_input(cls, key: str, value: str) -> Path:
         """As given when it exists, else relative to the repository root (as the stage itself looks)."""
-        return resolve_design_path(value)
+        return resolve_repo_path(value)
 
     @dataclass
     class Config:
         path: str = "designs/castle.yaml"
 
     def run(self, ctx: Any) -> dict[str, Any]:
-        s = load_design(resolve_design_path(self.config.path))
+        s = load_design(resolve_repo_path(self.config.path))
         log = getattr(ctx, "log", None)
         if log is not None:
             log.info("loaded %s: %d bricks", s.name, len(s))

@@ -27,13 +27,13 @@ from unittest import mock
 
 from brickcraft.bricks.io import load_design
 from brickcraft.bricks.model import Structure
+from brickcraft.paths import REPO_ROOT
 from brickcraft.reasoning.config import PlannerConfig
 from brickcraft.reasoning.generate import random_structure
 from brickcraft.reasoning import planner as _planner
 from brickcraft.reasoning.planner import plan_assembly
 from brickcraft.reasoning.stability import analyze_stability
 
-_ROOT = Path(__file__).resolve().parents[2]
 PAPER = ("pyramid", "stairs", "house", "castle")
 
 
@@ -77,7 +77,7 @@ def run_benchmark(sizes: Sequence[int] = (25, 50, 100, 200), stability_sizes: Se
     Args:
         baseline: a ``stability.py`` file of another version to time beside the current one: its\n            ``analyze_stability`` is timed on the same structures and swapped into the planner for extra plan rows.
     """
-    designs_dir = designs_dir or _ROOT / "designs"
+    designs_dir = designs_dir or REPO_ROOT / "designs"
     wrap = progress or (lambda it, **kw: it)
     rows: list[tuple[str, int, str, float, float]] = []
     metrics: dict[str, float] = {}
@@ -155,7 +155,7 @@ def plan_cli_benchmark(repeats: int = 7, design: Path | None = None, baseline_tr
         baseline_tree: a folder holding another version's ``brickcraft`` package, timed in the same rounds
             (its commands run with ``PYTHONPATH`` set to it).
     """
-    design = Path(design or _ROOT / "designs" / "castle.yaml").resolve()
+    design = Path(design or REPO_ROOT / "designs" / "castle.yaml").resolve()
     wrap = progress or (lambda it, **kw: it)
     variants = [("current", None)] + ([("baseline", Path(baseline_tree).resolve())] if baseline_tree else [])
     times: dict[tuple[str, str], list[tuple[float, float]]] = {}

@@ -26,7 +26,7 @@ import sys
 import time
 from pathlib import Path
 
-from brickcraft.atomic import FILE_MODE, atomic_write_text
+from brickcraft.atomic import FILE_MODE, atomic_write_text, pid_alive
 from brickcraft.bricks.io import DesignError, export_ldraw, load_design
 from brickcraft.reasoning.config import CRITERIA, PlannerConfig
 from brickcraft.reasoning.plan import AssemblyPlan
@@ -122,22 +122,12 @@ def check_out_folder(out: Path) -> None:
                                 f"the whole folder, so give a new or empty folder or an earlier plan output")
 
 
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
-
-
 def _sweep_staging(out: Path) -> None:
     """Remove staging / old folders of ``out`` left by plan runs that no longer exist (killed mid-write)."""
     with contextlib.suppress(OSError):
         for p in out.parent.iterdir():
             m = _STAGING.match(p.name)
-            if m and m["name"] == out.name and int(m["pid"]) != os.getpid() and not _alive(int(m["pid"])):
+            if m and m["name"] == out.name and int(m["pid"]) != os.getpid() and not pid_alive(int(m["pid"])):
                 shutil.rmtree(p, ignore_errors=True)
 
 

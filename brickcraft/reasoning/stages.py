@@ -6,7 +6,7 @@ import dataclasses
 import os
 import time
 from dataclasses import dataclass, field
-from typing import Any, Optional
+from typing import Any
 
 import brickcraft.bricks.stages  # noqa: F401  (registers the codecs of bricks and structures)
 from brickcraft.atomic import FILE_MODE, atomic_write_text
@@ -18,49 +18,29 @@ from brickcraft.reasoning.config import PlannerConfig
 from brickcraft.reasoning.plan import AssemblyPlan, PlanStep
 from brickcraft.reasoning.planner import plan_assembly
 
-_PLANNER_FIELDS = {f.name for f in dataclasses.fields(PlannerConfig)}
-
 # Cache codecs of the plan (its bricks and structures: brickcraft.bricks.stages, imported above).
 register_dataclasses("reasoning", AssemblyPlan, PlanStep)
 
 
-@dataclass
-class DfsConfig:
-    """reasoning.dfs config: the PlannerConfig fields (see brickcraft/reasoning/config.py) plus outputs."""
+@dataclass(frozen=True)
+class DfsConfig(PlannerConfig):
+    """reasoning.dfs config: every :class:`PlannerConfig` field (brickcraft/reasoning/config.py) plus outputs.
 
-    skills: str = "paper"
-    taus: Optional[list] = None
-    connectivity: bool = True
-    observability: bool = True
-    operability: bool = True
-    stability: bool = True
-    visible_fraction: float = 0.25
-    ray_grid: int = 3
-    camera_eye_m: list = field(default_factory=lambda: [0.0, -0.45, 0.25])
-    camera_target_m: list = field(default_factory=lambda: [0.0, 0.0, 0.03])
-    camera_anchor: str = "structure"
-    grasp_axis: str = "y"
-    finger_thickness_m: float = 0.008
-    finger_width_m: float = 0.016
-    finger_depth_m: float = 0.012
-    clearance_m: float = 0.08
-    duplo_clutch_n: float = 1.0
-    system_clutch_n: float = 0.98
-    bend_k: float = 5.0
-    max_states: int = 50_000
-    max_seconds: float = 60.0
+    Attributes:
+        write_files: write plan.json and manual.ldr into the node's run folder.
+        pictures: also the step pictures (``brickcraft plan`` draws the same ones).
+    """
+
     write_files: bool = True
     pictures: bool = False
 
     def __post_init__(self) -> None:
-        self.planner()  # validate early (bad grasp axis, fractions, skill set names)
+        super().__post_init__()
+        self.skill_set()  # validate early: an unknown skill set name fails the recipe before the run
 
     def planner(self) -> PlannerConfig:
-        """The PlannerConfig these values describe."""
-        vals = {k: v for k, v in dataclasses.asdict(self).items() if k in _PLANNER_FIELDS}
-        cfg = PlannerConfig(**vals)
-        cfg.skill_set()
-        return cfg
+        """The PlannerConfig these values describe (without the output switches)."""
+        return PlannerConfig(**{f.name: getattr(self, f.name) for f in dataclasses.fields(PlannerConfig)})
 
 
 @register("reasoning.dfs")

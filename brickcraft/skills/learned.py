@@ -10,7 +10,7 @@ GI-DP) behind the runner's protocol (``reset(step, world)``, ``act(obs) -> Actio
 * ``reset``: render the expected state of the step from the nominal camera (``ReferenceRenderer``); for the
   BrickCraft variant segment the first workspace frame and ECC-align the rendered structure onto it
   (``align_reference`` -> the reference mask ``M_ref``), then start the mask tracker; for GI-DP keep the
-  rendered after-state as the goal image. A failed grounding raises :class:`~brickcraft.sim.execute.PerceptionError`
+  rendered after-state as the goal image. A failed grounding raises ``perception.types.PerceptionError``
   (the runner classifies the step as ``perception``).
 * ``act``: track the masks on the new workspace frame, build the situated manual (overlay ``dim`` or ``bbox``,
   the same functions and parameters that made the training layer), push ``[manual, wrist, proprio]`` into the
@@ -26,28 +26,16 @@ import dataclasses
 import typing
 from collections import deque
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from brickcraft.sim.execute import PerceptionError
-from brickcraft.sim.world import Action
+from brickcraft.perception.types import PerceptionError
+from brickcraft.paths import resolve_repo_path
+from brickcraft.sim.interface import Action
 from brickcraft.skills.controller import (RuleContext, RulesConfig, SignalsConfig, build_controller, checked_value,
                                           coerce_nested)
 from brickcraft.skills.proprio import ProprioView
-
-_REPO_ROOT = Path(__file__).resolve().parents[2]
-
-
-def resolve_repo_path(path: str | Path) -> Path:
-    """``path`` as given when it exists (or is absolute), else relative to the repository root."""
-    p = Path(path)
-    if p.exists() or p.is_absolute():
-        return p
-    alt = _REPO_ROOT / p
-    return alt if alt.exists() else p
-
 
 @dataclass
 class SamplerConfig:

@@ -28,7 +28,7 @@ import numpy as np
 
 from brickcraft.bricks.model import Brick
 from brickcraft.sim.geometry import STUD_HEIGHT_M, brick_pose_m, quat_yaw_rad
-from brickcraft.sim.world import Action
+from brickcraft.sim.interface import Action
 from brickcraft.sim.trajectory import Waypoint, sample_min_jerk
 
 

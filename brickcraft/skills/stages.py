@@ -6,6 +6,7 @@ from dataclasses import asdict
 
 from brickcraft.engine.codec import register_dataclass
 from brickcraft.engine.stage import Stage, register
+from brickcraft.paths import resolve_repo_path
 from brickcraft.skills.pick import PickConfig
 
 register_dataclass("skills.PickConfig", PickConfig)  # the cacheable pick.pose output
@@ -37,14 +38,12 @@ class ScriptedPolicyStage(Stage):
         return {"policy": ScriptedExpert(ScriptedConfig(**asdict(self.config)), int(getattr(ctx, "seed", 0)))}
 
 
-# -- learned skill: closed-loop diffusion policies and their training ---------------------------------------------
+# -- learned skill: closed-loop diffusion policies (their training: train.diffusion in brickcraft.data.stages) ---------
 import dataclasses as _dc  # noqa: E402
 from pathlib import Path  # noqa: E402
 from typing import Any  # noqa: E402
 
-from brickcraft.data.store import EpisodeStore  # noqa: E402
 from brickcraft.skills.learned import LearnedConfig, LearnedPolicy, load_learned_policy  # noqa: E402
-from brickcraft.skills.train_stage import TrainSettings, train_from_store  # noqa: E402
 
 
 @_dc.dataclass
@@ -56,12 +55,6 @@ class LearnedStageConfig(LearnedConfig):
     """
 
     policy: dict = _dc.field(default_factory=dict)
-
-
-def _repo_path(path: str) -> Path:
-    from brickcraft.skills.learned import resolve_repo_path
-
-    return resolve_repo_path(path)
 
 
 def _learned_stage(ctx: Any, c: LearnedStageConfig) -> dict[str, Any]:
@@ -89,7 +82,7 @@ class DiffusionPolicyStage(Stage):
     @classmethod
     def resolve_input(cls, key: str, value: str) -> Path:
         """As given when it exists, else relative to the repository root (as the stage itself looks)."""
-        return _repo_path(value)
+        return resolve_repo_path(value)
 
     def run(self, ctx):
         return _learned_stage(ctx, self.config)
@@ -109,48 +102,6 @@ class GIDPPolicyStage(DiffusionPolicyStage):
     Config = GIDPStageConfig
 
 
-@_dc.dataclass
-class TrainStageConfig(TrainSettings):
-    """``TrainSettings`` plus ``out``: training folder ("" = this node's run folder)."""
-
-    out: str = ""
-
-
-@register("train.diffusion")
-class TrainDiffusionStage(Stage):
-    """Train a diffusion policy on an episode store; outputs the final checkpoint path.
-
-    Cached on the store's digest + config + seed: a re-run reuses the trained checkpoint.
-    """
-
-    version = "1"
-    inputs = {"store": EpisodeStore}
-    outputs = {"checkpoint": str, "metrics": dict}
-    Config = TrainStageConfig
-
-    def run(self, ctx, store):
-        from pathlib import Path
-
-        c = self.config
-        settings = TrainSettings(**{f.name: getattr(c, f.name) for f in _dc.fields(TrainSettings)})
-        out = Path(c.out) if c.out else Path(getattr(ctx, "run_dir", "outputs/train"))
-        prog = getattr(ctx, "progress", None)
-        wrap = (lambda steps: prog(steps, total=len(steps), desc="train")) if prog is not None else None
-        r = train_from_store(store, settings, out, int(getattr(ctx, "seed", 0)), wrap_steps=wrap)
-        m = {"train/final_loss": round(r.final_loss, 6), "train/samples_per_s": round(r.samples_per_s, 2),
-             "train/wall_s": round(r.wall_s, 2), "train/steps": r.steps, "train/episodes": r.num_episodes,
-             "train/resumed_from_step": r.resumed_from_step}
-        if r.rollouts:
-            m["train/rollout_success"] = round(r.rollouts[-1]["success_rate"], 4)
-            m["train/rollout_wall_s"] = round(r.rollout_wall_s, 2)
-        if hasattr(ctx, "add_metrics"):
-            ctx.add_metrics(m)
-        log = getattr(ctx, "log", None)
-        if log is not None:
-            log.info("trained %s: %s (loss curve %s)", settings.preset, r.checkpoint, r.loss_curve_png)
-        return {"checkpoint": str(Path(r.checkpoint).resolve()), "metrics": m}
-
-
 @register("bench.policy")
 class BenchPolicyStage(Stage):
     """Inference latency of a policy checkpoint per action chunk, one thread, for each ``samples`` count."""
@@ -164,7 +115,7 @@ class BenchPolicyStage(Stage):
     @classmethod
     def resolve_input(cls, key: str, value: str) -> Path:
         """As given when it exists, else relative to the repository root (as the stage itself looks)."""
-        return _repo_path(value)
+        return resolve_repo_path(value)
 
     @_dc.dataclass
     class Config:
@@ -175,7 +126,6 @@ class BenchPolicyStage(Stage):
 
     def run(self, ctx):
         from brickcraft.skills.diffusion.bench import bench_checkpoint_inference
-        from brickcraft.skills.learned import resolve_repo_path
 
         c = self.config
         path = resolve_repo_path(c.checkpoint)

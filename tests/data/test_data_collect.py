@@ -7,7 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from brickcraft.data.collect import DemoSettings, plan_demo_jobs, record_demo, seen_cases, split_count
+from brickcraft.data.collect import DemoSettings, plan_demo_jobs, record_demo, split_count
+from brickcraft.execution.cases import seen_cases
 from brickcraft.data.store import EpisodeStore, StoreError
 from brickcraft.engine import run_recipe
 

@@ -11,7 +11,7 @@ import pytest
 
 from brickcraft import cli
 from brickcraft.engine import Stage, plugins, registry
-from brickcraft.engine.stage import _REGISTRY
+from brickcraft.engine.stage import unregister
 
 
 class _EP:
@@ -60,8 +60,8 @@ def test_entry_point_plugins_are_discovered(tmp_path, monkeypatch, caplog):
         assert "util.range" in reg
         assert any("'broken'" in r.getMessage() and "failed to load" in r.getMessage() for r in caplog.records)
     finally:
-        _REGISTRY.pop("fakeplugin.hello", None)
-        _REGISTRY.pop("fakeplugin.cls", None)
+        unregister("fakeplugin.hello")
+        unregister("fakeplugin.cls")
         plugins.reset_plugins()
 
 

@@ -13,7 +13,7 @@ import pytest
 
 import engine_toy_stages as toy
 from brickcraft.engine import (Cache, LoopNode, MapNode, Pipeline, StageFailed, StageNode, UndigestableError,
-                               derive_seed, digest, run_pipeline)
+                               derive_seed, digest)
 
 
 def _map_pipeline(n: int = 5, executor: str = "serial", workers: int | None = None) -> Pipeline:

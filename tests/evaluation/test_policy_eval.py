@@ -5,20 +5,21 @@ from __future__ import annotations
 import pytest
 
 import brickcraft.stages_builtin  # noqa: F401  (registers the stages)
-from brickcraft.evaluation.failures import FAILURE_CLASSES
+from brickcraft.execution.failures import FAILURE_CLASSES
 
 from evaltest_helpers import REPO, eval_cases, tiny_checkpoint
 
 CASES = ["stack_seen_00", "beside_unseen_00"]
 
 
-def _pipeline(policy: dict, body_stage: str = "eval.skill_trial"):
+def _pipeline(policy: dict, policy_input: bool = True):
+    """The eval_skills recipe as a pipeline; without ``policy_input`` the map body runs the jobs' own expert."""
     from brickcraft.engine import Pipeline
 
-    body_in = {"spec": "spec", "policy": "policy"} if body_stage == "eval.skill_trial" else {"spec": "spec"}
+    body_in = {"spec": "spec", "policy": "policy"} if policy_input else {"spec": "spec"}
     trials = {"map": {"over": "cases.specs", "item": "spec"},
-              "body": {"trial": {"stage": body_stage, "in": body_in}}, "out": {"results": "trial.result"}}
-    if body_stage == "eval.skill_trial":
+              "body": {"trial": {"stage": "eval.skill_trial", "in": body_in}}, "out": {"results": "trial.result"}}
+    if policy_input:
         trials["in"] = {"policy": "policy.spec"}
     return Pipeline({
         "policy": {"stage": "eval.policy_spec", "config": {"policy": policy, "overlay": "overlay.dim"}},
@@ -32,18 +33,21 @@ def _key(r):
     return r.name, r.skill, r.split, r.seed, r.success, r.failure, r.cycles
 
 
-def test_scripted_policy_same_on_serial_and_process_and_as_sim_trial(tmp_path):
+def test_scripted_policy_same_on_serial_and_process_and_as_the_jobs_own_expert(tmp_path):
+    """The policy.scripted spec, the map body without a policy and the job runner alone give the same trials."""
     from brickcraft.engine.runner import run_pipeline
+    from brickcraft.execution.jobs import run_job
 
     cases = eval_cases(CASES)
     runs = {}
     for ex in ("serial", "process"):
         runs[ex] = run_pipeline(_pipeline({"_stage_": "policy.scripted"}), seed=1, run_dir=tmp_path / ex,
                                 inputs={"cases": cases}, cache_dir=None, executor=ex, workers=2)
-    legacy = run_pipeline(_pipeline({"_stage_": "policy.scripted"}, "sim.skill_trial"), seed=1,
-                          run_dir=tmp_path / "legacy", inputs={"cases": cases}, cache_dir=None, executor="serial")
-    serial, proc, old = ([_key(t) for t in r["trials.results"]] for r in (runs["serial"], runs["process"], legacy))
-    assert len(serial) == 2 and serial == proc == old
+    bare = run_pipeline(_pipeline({"_stage_": "policy.scripted"}, policy_input=False), seed=1,
+                        run_dir=tmp_path / "bare", inputs={"cases": cases}, cache_dir=None, executor="serial")
+    direct = [_key(run_job(spec)) for spec in bare["cases.specs"]]
+    serial, proc, old = ([_key(t) for t in r["trials.results"]] for r in (runs["serial"], runs["process"], bare))
+    assert len(serial) == 2 and serial == proc == old == direct
     assert [k[3] for k in serial] == [1000, 1017]  # the recipe's trial seeds
     m = runs["serial"]["metrics.metrics"]
     assert m["trials"] == 2 and m["success_rate"] == 1.0

@@ -103,12 +103,12 @@ def test_fill_structure_holes_keeps_holes_framed_by_the_gripper():
     assert np.array_equal(out.gripper, grip)
 
 
-def test_resolve_checkpoint_finds_committed_names_and_rejects_unknown():
-    from brickcraft.perception.evaluate import resolve_checkpoint
+def test_resolve_weights_finds_committed_names_and_rejects_unknown():
+    from brickcraft.paths import resolve_weights
 
-    assert resolve_checkpoint(DEFAULT_CHECKPOINT.name).endswith(DEFAULT_CHECKPOINT.name)
+    assert resolve_weights(DEFAULT_CHECKPOINT.name, "perception") == DEFAULT_CHECKPOINT
     with pytest.raises(FileNotFoundError, match="no_such_weights"):
-        resolve_checkpoint("no_such_weights.pt")
+        resolve_weights("no_such_weights.pt", "perception")
 
 
 def test_pipeline_unet_option_takes_fill_holes_and_rejects_unknown_keys():

@@ -5,7 +5,7 @@ import pytest
 import yaml
 
 from brickcraft.engine.context import make_context
-from brickcraft.engine.stage import registry
+from brickcraft.engine import registry
 
 ROOT = Path(__file__).resolve().parents[2]
 KINDS = ("render", "segmentation", "alignment", "tracking", "overlay", "verification")
@@ -80,3 +80,21 @@ def test_stage_chain_render_segment_align_track_overlay_verify(scenes, tmp_path)
     with pytest.raises(ValueError, match="mode"):
         reg["verification.oracle"](reg["verification.oracle"].Config(mode="later")).run(ctx, step=step,
                                                                                           engaged=engaged)
+
+
+def test_stage_configs_are_the_pipeline_option_dataclasses():
+    # One dataclass per option: the stage a recipe runs and the perception pipeline read the same fields.
+    import dataclasses
+
+    from brickcraft.perception.pipeline import OPTIONS
+
+    reg = registry()
+    for group, options in OPTIONS.items():
+        for name, cls in options.items():
+            stage = reg[f"{group}.{name}"]
+            if dataclasses.fields(cls):
+                assert stage.Config is cls, f"{group}.{name}: stage Config {stage.Config.__name__} != {cls.__name__}"
+            else:
+                assert not dataclasses.fields(stage.Config), f"{group}.{name}"
+    with pytest.raises(ValueError, match="post_warp"):
+        reg["verification.visual"].Config(post_warp="sideways")

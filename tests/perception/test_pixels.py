@@ -11,11 +11,13 @@ import numpy as np
 import pytest
 
 from brickcraft.bricks.io import load_design
+from brickcraft.execution.episode import execute_plan
+from brickcraft.execution.step import ExecConfig, run_step
 from brickcraft.perception.pipeline import PerceptionPipeline, oracle_config, perception_config
 from brickcraft.reasoning.planner import plan_assembly
-from brickcraft.sim.execute import ExecConfig, execute_plan, run_step
 from brickcraft.sim.record import EpisodeRecorder
-from brickcraft.sim.trial import build_world, make_trial
+from brickcraft.sim.build import build_world
+from brickcraft.sim.trial import make_trial
 from brickcraft.sim.world import WorldConfig
 from brickcraft.skills.scripted import ScriptedConfig, ScriptedExpert
 

@@ -12,14 +12,15 @@ import pytest
 import torch
 from controller_helpers import proprio as make_proprio
 
+from brickcraft.data.stages import TrainDiffusionStage
 from brickcraft.data.store import EpisodeStore
 from brickcraft.engine.context import make_context
-from brickcraft.sim.execute import PerceptionError
+from brickcraft.perception.types import PerceptionError
 from brickcraft.sim.world import Action
 from brickcraft.skills.diffusion import CheckpointConfigMismatch, DiffusionPolicy, read_checkpoint
 from brickcraft.skills.learned import LearnedConfig, LearnedPolicy, expected_policy_config, load_learned_policy
 from brickcraft.skills.proprio import PROPRIO_SLICES
-from brickcraft.skills.stages import DiffusionPolicyStage, GIDPPolicyStage, TrainDiffusionStage
+from brickcraft.skills.stages import DiffusionPolicyStage, GIDPPolicyStage
 
 IMG = 24
 #: Overrides of the ``small`` preset that make a policy train in well under a second per step.
@@ -97,14 +98,16 @@ def test_mismatched_checkpoint_or_overlay_is_refused(tmp_path):
 
 
 def _trial_world():
-    from brickcraft.data.collect import DemoSettings, _configs, seen_cases
-    from brickcraft.sim.execute import hold_in_hand
-    from brickcraft.sim.trial import build_world, make_trial
+    from brickcraft.data.collect import DemoJob, demo_job
+    from brickcraft.execution.cases import seen_cases
+    from brickcraft.execution.trial import hold_in_hand
+    from brickcraft.sim.build import build_world
+    from brickcraft.sim.trial import make_trial
 
-    world_cfg, trial_cfg, _, _ = _configs(DemoSettings())
     case, _ = seen_cases("designs/eval", ["stack"])[0]
+    job = demo_job(DemoJob(0, case, 7, ""))  # the demonstrations' world and trial configs
     step = case.plan_step()
-    world = build_world(make_trial(step.after, 7, trial_cfg), world_cfg)
+    world = build_world(make_trial(step.after, 7, job.trial), job.world)
     for b in step.before:
         world.add_brick(b, locked=True)
     hold_in_hand(world, step.tgt)
@@ -223,7 +226,8 @@ def test_handover_carries_the_picked_brick_above_the_target_then_grounds(tmp_pat
     demonstrations start, then grounds the step on that frame and runs the network."""
     from brickcraft.bricks.io import load_design
     from brickcraft.reasoning.planner import plan_assembly
-    from brickcraft.sim.trial import TrialConfig, build_world, make_trial
+    from brickcraft.sim.build import build_world
+    from brickcraft.sim.trial import TrialConfig, make_trial
     from brickcraft.sim.world import WorldConfig
     from brickcraft.skills.pick import PickConfig, pick
 
@@ -261,9 +265,9 @@ def test_committed_checkpoint_matches_the_default_stage_config():
     """The shipped policy loads under stages/policy/diffusion.yaml's defaults (preset, overlay) and acts."""
     import yaml
 
-    from brickcraft.skills.learned import _REPO_ROOT
+    from brickcraft.paths import REPO_ROOT
 
-    stage = yaml.safe_load((_REPO_ROOT / "stages/policy/diffusion.yaml").read_text())
+    stage = yaml.safe_load((REPO_ROOT / "stages/policy/diffusion.yaml").read_text())
     cfg = LearnedConfig(**{k: v for k, v in stage.items() if k not in ("_stage_", "policy")})  # nested as in YAML
     learned = load_learned_policy(cfg)
     assert learned.controller.names[-1] == "termination" and len(learned.controller.names) == 10
@@ -311,14 +315,14 @@ def test_grounding_falls_back_to_the_second_segmenter():
 
 def test_castle_recipe_defaults_to_the_committed_learned_policy():
     from brickcraft.engine.recipe import load_recipe
-    from brickcraft.skills.learned import _REPO_ROOT, resolve_repo_path
+    from brickcraft.paths import REPO_ROOT, resolve_repo_path
 
     for name in ("castle", "pyramid"):
-        r = load_recipe(_REPO_ROOT / "recipes" / f"{name}.yaml")
+        r = load_recipe(REPO_ROOT / "recipes" / f"{name}.yaml")
         policy = r.cfg["policy"]
         assert policy["_stage_"] == "policy.diffusion"
         assert resolve_repo_path(policy["checkpoint"]).is_file()
-    scripted = load_recipe(_REPO_ROOT / "recipes" / "castle.yaml", ["policy=scripted"])
+    scripted = load_recipe(REPO_ROOT / "recipes" / "castle.yaml", ["policy=scripted"])
     assert scripted.cfg["policy"]["_stage_"] == "policy.scripted"
 
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, ClassVar, Sequence
 
-from brickcraft.sim.world import Action
+from brickcraft.sim.interface import Action
 from brickcraft.skills.proprio import ProprioView
 
 

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from brickcraft.sim.world import Action
+from brickcraft.sim.interface import Action
 from brickcraft.skills.controller.base import ControllerState, Rule, RuleContext, SignalsConfig
 from brickcraft.skills.proprio import ProprioView
 

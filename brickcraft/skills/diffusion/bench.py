@@ -24,7 +24,6 @@ from brickcraft.atomic import atomic_write_text
 
 from .config import DiffusionPolicyConfig, resnet18_config, small_config
 from .policy import DiffusionPolicy
-from brickcraft.atomic import atomic_write_text
 
 DEFAULT_BATCH = {"small": 64, "resnet18": 8}
 
