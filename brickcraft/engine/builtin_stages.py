@@ -7,7 +7,11 @@ from typing import Any
 
 import numpy as np
 
-from brickcraft.engine.stage import Stage, register
+from brickcraft.engine.codec import register_dataclass
+from brickcraft.engine.stage import NoConfig, Stage, register
+
+# The config of stages that take none travels inside other artifacts (a perception phase without options).
+register_dataclass("engine.NoConfig", NoConfig)
 
 
 @register("util.range")
@@ -113,3 +117,47 @@ class IdentityStage(Stage):
 
     def run(self, ctx: Any, x: Any) -> dict[str, Any]:
         return {"value": x}
+
+
+@register("util.index")
+class IndexStage(Stage):
+    """``value = values[index % len(values)]`` (a loop body's view of a fixed sequence, e.g. recorded frames)."""
+
+    version = "1"
+    seeded = False
+    inputs = {"values": list, "index": int}
+    outputs = {"value": Any}
+
+    def run(self, ctx: Any, values: list, index: int) -> dict[str, Any]:
+        return {"value": values[index % len(values)]}
+
+
+@register("bench.engine_loop")
+class EngineLoopBenchStage(Stage):
+    """Per-cycle engine overhead on real per-cycle stages (:func:`brickcraft.engine.bench.phase_bench`): a loop
+    node of ``source`` frames -> ``track`` -> ``overlay`` against the same stages called directly."""
+
+    version = "1"
+    cacheable = False
+    outputs = {"report": dict}
+
+    @dataclass
+    class Config:
+        source: str = "bench.track_frames"
+        track: str = "tracking.flow"
+        overlay: str = "overlay.dim"
+        cycles: int = 200
+        repeats: int = 5
+
+    def run(self, ctx: Any) -> dict[str, Any]:
+        from brickcraft.engine.bench import phase_bench
+
+        c = self.config
+        rep = phase_bench(c.source, c.track, c.overlay, c.cycles, c.repeats)
+        if hasattr(ctx, "add_metrics"):
+            ctx.add_metrics({f"engine_loop/{k}": v for k, v in rep.items() if isinstance(v, float)})
+        log = getattr(ctx, "log", None)
+        if log is not None:
+            log.info("per-cycle engine overhead: %.3f ms (loop %.3f ms vs direct %.3f ms per cycle, median of %d)",
+                     rep["overhead_ms_per_cycle"], rep["engine_ms_per_cycle"], rep["direct_ms_per_cycle"], c.repeats)
+        return {"report": rep}

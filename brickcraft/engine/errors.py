@@ -46,6 +46,15 @@ class RecipeLoadError(EngineError):
     """The recipe file cannot be read or composed (missing file, malformed YAML, bad override)."""
 
 
+class ConfigKeyError(ValueError):
+    """Raised by a Config's ``__post_init__`` to blame one of its keys; validation reports it as ``config.<key>``
+    (a plain ``ValueError`` is reported against the whole ``config``)."""
+
+    def __init__(self, key: str, message: str) -> None:
+        self.key = key
+        super().__init__(message)
+
+
 class StageFailed(EngineError):
     """A stage raised while running; ``node`` names it and ``details`` holds the original traceback text.
 

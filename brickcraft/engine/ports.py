@@ -11,7 +11,7 @@ from __future__ import annotations
 import collections.abc as cabc
 import types
 import typing
-from typing import Any, Union, get_args, get_origin
+from typing import Any, Iterable, Mapping, Union, get_args, get_origin
 
 _SEQ_ORIGINS = (list, tuple, cabc.Sequence, cabc.MutableSequence, cabc.Iterable, cabc.Collection)
 
@@ -117,3 +117,33 @@ def value_matches(value: Any, t: Any) -> bool:
     if origin in (cabc.Sequence, cabc.Iterable, cabc.Collection) and isinstance(value, (list, tuple)):
         return True
     return isinstance(value, origin)
+
+
+def fit_problems(stage_inputs: Mapping[str, Any], optional_inputs: Iterable[str], stage_outputs: Mapping[str, Any],
+                 offers: Mapping[str, Any], needs: Mapping[str, Any]) -> list[tuple[str, str]]:
+    """Why a stage cannot be called where ``offers`` are the inputs given and ``needs`` the outputs read.
+
+    A stage fits when each of its required inputs is offered with a compatible type (the caller passes only
+    the ports the stage declares, so extra offers are fine) and it gives every needed output with a compatible
+    type. Returns ``(port, problem)`` pairs (``in.<port>`` / ``out.<port>``); empty when the stage fits.
+    """
+    problems: list[tuple[str, str]] = []
+    optional = set(optional_inputs)
+    for port, t in stage_inputs.items():
+        if port not in offers:
+            if port not in optional:
+                problems.append((f"in.{port}", f"required input '{port}' ({type_name(t)}) is not offered"))
+        elif not compatible(offers[port], t):
+            problems.append((f"in.{port}", f"expects {type_name(t)}, but {type_name(offers[port])} is offered"))
+    for port, t in needs.items():
+        if port not in stage_outputs:
+            problems.append((f"out.{port}", f"it gives no output '{port}' ({type_name(t)})"))
+        elif not compatible(stage_outputs[port], t):
+            problems.append((f"out.{port}", f"output '{port}' gives {type_name(stage_outputs[port])}, "
+                             f"{type_name(t)} is needed"))
+    return problems
+
+
+def describe_ports(ports: Mapping[str, Any]) -> str:
+    """``frame: Frame, ids: dict`` (sorted by declaration order)."""
+    return ", ".join(f"{k}: {type_name(t)}" for k, t in ports.items()) or "(none)"

@@ -12,7 +12,7 @@ import typing
 from pathlib import Path
 from typing import Any, Mapping, get_args, get_origin
 
-from brickcraft.engine.errors import ValidationError, did_you_mean, listing
+from brickcraft.engine.errors import ConfigKeyError, ValidationError, did_you_mean, listing
 from brickcraft.engine.graph import (REFUSED, Binding, Graph, LoopNode, MapNode, Name, Node, Ref, StageNode,
                                      Value, config_dict)
 from brickcraft.engine.ports import compatible, element_type, type_name, value_matches
@@ -166,6 +166,9 @@ def build_config(cls: type[Stage], config: Any, where: str, errors: list[Validat
         return None
     try:
         return cfg_cls(**kwargs)
+    except ConfigKeyError as exc:  # a __post_init__ check that blames one key
+        errors.append(ValidationError(where, f"config.{exc.key}", str(exc)))
+        return None
     except Exception as exc:  # __post_init__ checks of the stage's own Config
         errors.append(ValidationError(where, "config", f"invalid config for stage '{cls.name}': {exc}"))
         return None

@@ -22,8 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
-from brickcraft.perception.pipeline import POST_WARPS, PerceptionPipeline, oracle_config, perception_config, \
-    visual_postcondition
+from brickcraft.perception.pipeline import POST_WARPS, PerceptionPipeline, visual_postcondition
+from brickcraft.perception.stages import oracle_config, perception_config  # phases resolved from the registry
 
 
 def eval_post_warps(segmenter: str = "unet", n: int = 200, seed: int = 7, checkpoint: str = "",

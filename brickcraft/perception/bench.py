@@ -55,6 +55,19 @@ def render_sequence(n_frames: int = 60, size: int = 96, seed: int = 0):
     return rgbs, segs, ids, ref_mask
 
 
+def tracking_inputs(n_frames: int = 30, size: int = 96) -> dict:
+    """The rendered approach as a tracking stage's inputs: ``frames`` (list of Frame, depth not rendered),
+    the step's ``grounding`` (identity warp, the rendered reference mask) and its first ``masks`` (oracle)."""
+    from brickcraft.perception.types import Grounding
+    from brickcraft.sim.camera import Frame
+
+    rgbs, segs, ids, ref_mask = render_sequence(n_frames, size)
+    frames = [Frame(rgb, np.zeros(rgb.shape[:2], np.float32), seg, None) for rgb, seg in zip(rgbs, segs)]
+    g = Grounding(np.eye(2, 3, dtype=np.float32), ref_mask, 1.0, True)
+    return {"frames": frames, "grounding": g,
+            "masks": segment_oracle(segs[0], ids["structure"], ids["gripper"], ids["target"])}
+
+
 def _time_tracker(name: str, tracker, rgbs, segs, ref_mask, first_masks, repeats: int) -> dict:
     per = []
     for _ in range(repeats):

@@ -7,12 +7,16 @@ overlay them -> the situated manual. After the skill (:meth:`~PerceptionPipeline
 post-condition, which decides whether the step is retried. A grounding failure or a failed pre-condition
 raises :class:`brickcraft.perception.types.PerceptionError` (the step is classified ``perception``), never a crash.
 
-``oracle`` options read the simulator (segmentation buffer, ``World.engaged()``): with
-``segmentation=oracle tracking=oracle verification=oracle`` the pipeline decides as the simulator-state runner
-does (a failed ECC grounding is then only counted, since the oracle tracker takes M_ref from the buffer).
+Each phase (segmentation, alignment, tracking, overlay, verification) is a registered stage called through its
+ports (:class:`Phase`): :data:`PHASES` says what the loop offers each phase and what it reads back, so any stage
+whose ports fit can be selected, also one from another package. The phases are resolved from the recipe's
+config groups by the engine adapter (``brickcraft.perception.stages.perception_config``); this module never
+sees the registry.
 
-:func:`perception_config` builds the picklable :class:`PerceptionConfig` from the five option dicts of a recipe
-(``_stage_`` + fields); unknown options and keys raise ``ValueError`` naming them.
+Stages that take a privileged input (:data:`PRIVILEGED_PORTS`: body ids for the segmentation buffer,
+``World.engaged()``) are the oracles: with ``segmentation=oracle tracking=oracle verification=oracle`` the
+pipeline decides as the simulator-state runner does (a failed ECC grounding is then only counted, since the
+oracle tracker takes M_ref from the buffer).
 """
 
 from __future__ import annotations
@@ -22,26 +26,17 @@ import logging
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Mapping
+from typing import Any, Callable, Protocol
 
 import numpy as np
 
-from brickcraft.paths import resolve_weights
 from brickcraft.perception.alignment import AlignConfig, align_reference
-from brickcraft.perception.overlay import BBoxOptions, DimOptions, make_overlay
 from brickcraft.perception.render import ReferenceRenderer, RenderConfig
-from brickcraft.perception.segmentation import ColorConfig, fill_structure_holes, segment_color, segment_oracle
 from brickcraft.perception.sheet import save_png, step_sheet
-from brickcraft.perception.tracking import Sam2Options, TrackOptions, load_sam2_predictor, make_tracker, track_config
 from brickcraft.perception.types import Condition, EntityMasks, Grounding, SituatedManual, VisualReference
-from brickcraft.perception.unet_config import UNetOptions
-from brickcraft.perception.verification import OracleVerifyOptions, VerifyConfig, check_oracle, check_postcondition, \
-    check_precondition, rank_placement
-
-
-@dataclass
-class NoOptions:
-    pass
+from brickcraft.perception.verification import VerifyConfig, check_postcondition, rank_placement
+from brickcraft.reasoning.plan import PlanStep
+from brickcraft.sim.camera import Frame
 
 
 @dataclass
@@ -114,98 +109,75 @@ def verify_config(opts: VerifyConfig) -> VerifyConfig:
     return VerifyConfig(**{f.name: getattr(opts, f.name) for f in dataclasses.fields(VerifyConfig)})
 
 
-#: group -> option name -> options dataclass
-OPTIONS: dict[str, dict[str, type]] = {
-    "segmentation": {"oracle": NoOptions, "color": ColorConfig, "unet": UNetOptions},
-    "alignment": {"ecc": AlignConfig},
-    "tracking": {"reseg": TrackOptions, "flow": TrackOptions, "oracle": TrackOptions, "sam2": Sam2Options},
-    "overlay": {"dim": DimOptions, "bbox": BBoxOptions, "none": NoOptions},
-    "verification": {"visual": VisualOptions, "oracle": OracleVerifyOptions},
+@dataclass(frozen=True)
+class PhasePorts:
+    """What the loop offers a phase's stage (input port -> type) and what it reads back (output port -> type)."""
+
+    offers: dict[str, Any]
+    needs: dict[str, Any]
+
+
+#: The phases of a plan step. A stage fits a phase when each of its required inputs is offered (the loop passes
+#: only the ports the stage declares) and it gives the needed outputs. ``tracking``: ``state`` is the stage's
+#: own tracker state (None on the step's first frame), ``segmenter`` the loop's segmentation phase as
+#: ``rgb -> EntityMasks``; ``verification``: ``mode`` is ``pre`` or ``post``, ``alignment`` the alignment
+#: phase's settings when it is ECC (for a fresh alignment of the after-state).
+PHASES: dict[str, PhasePorts] = {
+    "segmentation": PhasePorts({"frame": Frame, "ids": dict}, {"masks": EntityMasks}),
+    "alignment": PhasePorts({"reference": VisualReference, "masks": EntityMasks}, {"grounding": Grounding}),
+    "tracking": PhasePorts({"frame": Frame, "grounding": Grounding, "masks": EntityMasks, "state": Any,
+                            "ids": dict, "segmenter": Any}, {"masks": EntityMasks, "state": Any}),
+    "overlay": PhasePorts({"frame": Frame, "masks": EntityMasks}, {"manual": SituatedManual}),
+    "verification": PhasePorts({"reference": VisualReference, "masks": EntityMasks, "grounding": Grounding,
+                                "mode": str, "alignment": AlignConfig, "step": PlanStep, "engaged": dict},
+                               {"condition": Condition}),
 }
+
+#: Offered inputs that read the simulator: a stage taking one is an oracle (privileged).
+PRIVILEGED_PORTS = frozenset({"ids", "engaged"})
+
+
+class Phase(Protocol):
+    """A phase's stage as the pipeline calls it: ``phase(**offered)`` passes the offered inputs that the stage
+    declares (``inputs``) and returns its outputs by port name."""
+
+    stage: str  # the registered stage name
+    config: Any  # the stage's Config instance
+
+    @property
+    def inputs(self) -> frozenset[str]: ...
+
+    def __call__(self, **offered: Any) -> dict[str, Any]: ...
 
 
 @dataclass
 class PerceptionConfig:
-    """The whole perception pipeline (picklable): one option name + its settings per group.
+    """The whole perception pipeline (picklable): one phase per group of :data:`PHASES`.
 
     Attributes:
+        phases: group -> :class:`Phase` (built by ``brickcraft.perception.stages.perception_config``).
         track_every: track + overlay every N control cycles (1 = every cycle; each costs one render).
         sheets: write ``sheets/step_XX.png`` per plan step (when the pipeline has a ``sheets_dir``).
     """
 
-    segmentation: str = "unet"
-    segmentation_opts: Any = field(default_factory=UNetOptions)
-    alignment: str = "ecc"
-    alignment_opts: AlignConfig = field(default_factory=AlignConfig)
-    tracking: str = "reseg"
-    tracking_opts: TrackOptions = field(default_factory=TrackOptions)
-    overlay: str = "dim"
-    overlay_opts: Any = field(default_factory=DimOptions)
-    verification: str = "visual"
-    verification_opts: Any = field(default_factory=VisualOptions)
+    phases: dict[str, Any] = field(default_factory=dict)
     render: RenderConfig = field(default_factory=RenderConfig)
     track_every: int = 1
     sheets: bool = True
 
+    def stage(self, group: str) -> str:
+        """The registered stage name of ``group``'s phase ("" when none is set)."""
+        ph = self.phases.get(group)
+        return str(ph.stage) if ph is not None else ""
+
+    @property
+    def privileged(self) -> bool:
+        """True when a phase reads the simulator (an oracle stage)."""
+        return any(set(ph.inputs) & PRIVILEGED_PORTS for ph in self.phases.values())
+
     @property
     def label(self) -> str:
-        return (f"segmentation={self.segmentation} alignment={self.alignment} tracking={self.tracking} "
-                f"overlay={self.overlay} verification={self.verification}")
-
-
-def _options(group: str, spec: Mapping[str, Any] | None) -> tuple[str, Any]:
-    """(option name, options dataclass) from ``{"_stage_": "<group>.<name>", **fields}``."""
-    known = OPTIONS[group]
-    spec = dict(spec or {})
-    stage = str(spec.pop("_stage_", ""))
-    name = stage.split(".", 1)[1] if stage.startswith(group + ".") else stage
-    if name not in known:
-        raise ValueError(f"perception {group}: unknown option {stage!r}; known: "
-                         f"{', '.join(f'{group}.{k}' for k in known)}")
-    cls = known[name]
-    valid = {f.name: f for f in dataclasses.fields(cls)}
-    bad = [k for k in spec if k not in valid]
-    if bad:
-        raise ValueError(f"perception {group}.{name}: unknown key(s) {', '.join(map(repr, bad))}; valid keys: "
-                         f"{', '.join(valid) or '(none)'}")
-    kw = {}
-    for k, v in spec.items():
-        default = valid[k].default
-        if isinstance(v, list) and isinstance(default, tuple):
-            v = tuple(v)
-        kw[k] = v
-    return name, cls(**kw)
-
-
-def perception_config(segmentation: Mapping | None = None, alignment: Mapping | None = None,
-                      tracking: Mapping | None = None, overlay: Mapping | None = None,
-                      verification: Mapping | None = None, render: RenderConfig | None = None,
-                      track_every: int = 1, sheets: bool = True, unet_checkpoint: str = "") -> PerceptionConfig:
-    """Build a :class:`PerceptionConfig` from option dicts (``_stage_`` + fields, as in ``stages/<group>/``).
-
-    A missing group takes the default option (unet / ecc / reseg / dim / visual). ``unet_checkpoint``: weights
-    for the ``unet`` option when its own ``checkpoint`` is empty (a path, or a file name in
-    ``brickcraft/perception/weights/``; "" = the committed ``unet_seg.pt``).
-    """
-    defaults = {"segmentation": "segmentation.unet", "alignment": "alignment.ecc", "tracking": "tracking.reseg",
-                "overlay": "overlay.dim", "verification": "verification.visual"}
-    given = {"segmentation": segmentation, "alignment": alignment, "tracking": tracking, "overlay": overlay,
-             "verification": verification}
-    kw: dict[str, Any] = {}
-    for g, spec in given.items():
-        spec = dict(spec) if spec else {"_stage_": defaults[g]}
-        kw[g], kw[f"{g}_opts"] = _options(g, spec)
-    if kw["segmentation"] == "unet" and not kw["segmentation_opts"].checkpoint and unet_checkpoint:
-        kw["segmentation_opts"].checkpoint = str(resolve_weights(unet_checkpoint, "perception"))
-    if int(track_every) < 1:
-        raise ValueError(f"perception: track_every must be >= 1, got {track_every}")
-    return PerceptionConfig(**kw, render=render or RenderConfig(), track_every=int(track_every), sheets=sheets)
-
-
-def oracle_config(**kw) -> PerceptionConfig:
-    """The simulator-state pipeline: oracle segmentation, tracking and verification (ECC still runs)."""
-    return perception_config({"_stage_": "segmentation.oracle"}, None, {"_stage_": "tracking.oracle"}, None,
-                             {"_stage_": "verification.oracle"}, **kw)
+        return " ".join(f"{g}={self.stage(g)}" for g in PHASES)
 
 
 def label_image(masks: EntityMasks) -> np.ndarray:
@@ -236,8 +208,12 @@ class StepPerception:
 class PerceptionPipeline:
     """Grounding, tracking, overlay and verification for :func:`brickcraft.execution.step.run_step`.
 
-    Hooks used by the runner: ``before_skill(world, step)`` (raises ``PerceptionError``), ``on_cycle(world,
-    step, obs, action)``, ``after_skill(world, step, truth_failure) -> bool`` (visual post-condition verdict).
+    Hooks used by the runner, each on an :class:`~brickcraft.sim.interface.Observation` with the ``workspace``
+    view and the step's :class:`~brickcraft.sim.interface.StepContext` (never the world): ``before_skill(ctx, obs)``
+    (raises ``PerceptionError``), ``on_cycle(obs, action) -> SituatedManual`` (the situated manual of this frame,
+    which the runner hands to the policy), ``after_skill(ctx, obs, truth_failure) -> bool`` (visual post-condition
+    verdict). Oracle phases (:attr:`needs_privileged`) also get the runner's privileged handle
+    (:class:`~brickcraft.sim.privileged.Privileged`) as ``privileged=``.
 
     Args:
         cfg: the pipeline's options.
@@ -248,6 +224,11 @@ class PerceptionPipeline:
     def __init__(self, cfg: PerceptionConfig | None = None, sheets_dir: str | Path | None = None,
                  error: type[Exception] | None = None) -> None:
         self.cfg = cfg or PerceptionConfig()
+        missing = [g for g in PHASES if g not in self.cfg.phases]
+        if missing:
+            raise ValueError(f"perception pipeline: no phase for {', '.join(missing)} (build the config with "
+                             "brickcraft.perception.stages.perception_config)")
+        self.phases: dict[str, Phase] = dict(self.cfg.phases)
         self.sheets_dir = Path(sheets_dir) if sheets_dir is not None and self.cfg.sheets else None
         if error is None:
             from brickcraft.perception.types import PerceptionError as error
@@ -255,11 +236,10 @@ class PerceptionPipeline:
         self._renderer: ReferenceRenderer | None = None
         self._refs: dict[Any, VisualReference] = {}
         self._seg_fn: Callable[[np.ndarray], EntityMasks] | None = None
-        self._sam2 = None  # the SAM 2 predictor (tracking=sam2), loaded once
         self._frame = None
-        self._world = None
+        self._priv = None  # the privileged handle of the current hook call (oracle phases only)
         self._step = None
-        self.tracker = None
+        self.tracker = None  # the tracking phase's state for the current step (None before the first grounding)
         self.current: StepPerception | None = None
         self.last_frame = None
         self._last_t = None
@@ -293,51 +273,77 @@ class PerceptionPipeline:
         return self._refs[key]
 
     def _segmenter(self) -> Callable[[np.ndarray], EntityMasks]:
+        """The segmentation phase as ``rgb -> EntityMasks`` (what the trackers re-segment with)."""
         if self._seg_fn is None:
-            c = self.cfg
-            if c.segmentation == "unet":
-                from brickcraft.perception.unet import UNetSegmenter
+            def seg(rgb: np.ndarray) -> EntityMasks:
+                frame = self._frame
+                if frame is None or frame.rgb is not rgb:  # a tracker's own image: same camera, other pixels
+                    frame = dataclasses.replace(frame, rgb=rgb) if frame is not None else Frame(rgb, None, None, None)
+                return self._segment(frame)
 
-                unet = UNetSegmenter(c.segmentation_opts.checkpoint or None, threads=c.segmentation_opts.threads)
-                fill = int(c.segmentation_opts.fill_holes_px)
-                self._seg_fn = (lambda rgb: fill_structure_holes(unet(rgb), fill)) if fill > 0 else unet
-            elif c.segmentation == "color":
-                opts = c.segmentation_opts
-                self._seg_fn = lambda rgb: segment_color(rgb, opts)
-            else:  # oracle: the current frame's segmentation buffer
-                self._seg_fn = lambda rgb: self._oracle_masks(self._world, self._frame)
+            self._seg_fn = seg
         return self._seg_fn
 
-    @staticmethod
-    def _ids(world, step) -> dict:
-        held = world.held
-        structure = [world.bodies[b] for b in world.engaged() if b in world.bodies and world.bodies[b] != held]
-        ref = world.bodies.get(step.ref.id) if getattr(step, "ref", None) is not None else None
-        return {"structure": structure, "gripper": [world.robot.body],
-                "target": [held] if held is not None else [], "reference": ref}
+    @property
+    def needs_privileged(self) -> bool:
+        """True when a phase is an oracle: the runner then passes its privileged handle to every hook."""
+        return bool(self.cfg.privileged)
 
-    def _oracle_masks(self, world, frame) -> EntityMasks:
-        ids = self._ids(world, self._step)
-        return segment_oracle(frame.seg, ids["structure"], ids["gripper"], ids["target"])
+    def _privileged(self):
+        if self._priv is None:
+            raise RuntimeError("perception: an oracle phase needs the privileged handle (the runner passes "
+                               "privileged= when needs_privileged is true)")
+        return self._priv
 
-    def _observe(self, world):
-        self._world = world
-        self._frame = world.render("workspace")
-        return self._frame
+    def _offer(self, group: str, **offered: Any) -> dict[str, Any]:
+        """Call ``group``'s phase with the offered inputs, adding the privileged ones only when it takes them."""
+        ph = self.phases[group]
+        if "ids" in ph.inputs:
+            offered["ids"] = self._privileged().body_ids(self._step)
+        if "engaged" in ph.inputs:
+            offered["engaged"] = self._privileged().engaged()
+        return ph(**offered)
+
+    def _observe(self, obs, privileged) -> Frame:
+        """This call's workspace frame (kept for the oracle segmenter) and privileged handle."""
+        frame = obs.frames.get("workspace")
+        if frame is None:
+            raise KeyError("perception: the observation lacks the workspace view (the runner renders views)")
+        self._priv = privileged
+        self._frame = frame
+        return frame
 
     def _segment(self, frame) -> EntityMasks:
-        return self._segmenter()(frame.rgb)
+        return self._offer("segmentation", frame=frame)["masks"]
 
-    def _overlay(self, rgb: np.ndarray, masks: EntityMasks) -> SituatedManual:
-        return make_overlay(self.cfg.overlay, rgb, masks, **dataclasses.asdict(self.cfg.overlay_opts))
+    def _align(self, ref: VisualReference, masks: EntityMasks) -> Grounding:
+        return self._offer("alignment", reference=ref, masks=masks)["grounding"]
+
+    def _verify(self, mode: str, step, ref: VisualReference, masks: EntityMasks | None,
+                grounding: Grounding) -> Condition:
+        align = self.phases["alignment"].config
+        return self._offer("verification", mode=mode, step=step, reference=ref, masks=masks, grounding=grounding,
+                           alignment=align if isinstance(align, AlignConfig) else None)["condition"]
+
+    def _track(self, frame, grounding: Grounding | None = None, masks: EntityMasks | None = None) -> EntityMasks:
+        """Track the masks into ``frame`` (the step's first frame: ``grounding`` and ``masks`` given, new state)."""
+        out = self._offer("tracking", frame=frame, grounding=grounding, masks=masks, state=self.tracker,
+                          segmenter=self._segmenter())
+        self.tracker = out["state"]
+        return out["masks"]
+
+    def _overlay(self, frame, masks: EntityMasks) -> SituatedManual:
+        return self._offer("overlay", frame=frame, masks=masks)["manual"]
 
     # -- hooks ----------------------------------------------------------------------------------------------------
-    def before_skill(self, world, step) -> StepPerception:
-        """Ground the step in the live workspace frame and check the pre-condition (raises PerceptionError)."""
+    def before_skill(self, ctx, obs, privileged=None, check: bool = True) -> StepPerception:
+        """Ground the step in the observation's workspace frame and check the pre-condition (raises
+        PerceptionError); ``check=False`` grounds only (no pre-condition: a runner that verifies nothing)."""
         t0 = time.perf_counter()
         c = self.cfg
+        step = ctx.step
         self._step = step
-        frame = self._observe(world)
+        frame = self._observe(obs, privileged)
         h, w = frame.rgb.shape[:2]
         if (c.render.height, c.render.width) != (h, w):  # render at the world's camera resolution
             self.cfg = c = dataclasses.replace(c, render=dataclasses.replace(c.render, width=w, height=h))
@@ -345,41 +351,24 @@ class PerceptionPipeline:
             self._refs.clear()
         ref = self._reference(step)
         masks = self._segment(frame)
-        g = align_reference(ref.mask_str, ref.mask_ref, masks.structure, ignore=masks.gripper | masks.target,
-                            cfg=c.alignment_opts)
+        g = self._align(ref, masks)
         self.stats["groundings"] += 1
         self.stats["grounded"] += int(g.ok)
         if not g.ok:
             self.grounding_reasons.append(g.reason)
-        if c.verification == "visual":
-            pre, _ = check_precondition(ref, masks, g, verify_config(c.verification_opts))
-        else:
-            pre = check_oracle(world.engaged(), step.before)
-        opts = c.tracking_opts
-        tcfg = track_config(opts)
-        if c.tracking == "oracle":
-            ids = self._ids(world, step)
-            self.tracker = make_tracker("oracle", cfg=tcfg, structure_ids=ids["structure"],
-                                        gripper_ids=ids["gripper"], target_ids=ids["target"],
-                                        ref_id=ids["reference"])
-            self.tracker.reset(frame.rgb, g.mask_ref)
-            tracked = self.tracker.update(frame.rgb, frame.seg)
-        else:
-            sam2 = None
-            if c.tracking == "sam2":
-                if self._sam2 is None:
-                    self._sam2 = load_sam2_predictor(opts.checkpoint, opts.model_cfg, opts.device)
-                sam2 = {"predictor": self._sam2}
-            self.tracker = make_tracker(c.tracking, self._segmenter(), tcfg, sam2=sam2)
-            tracked = self.tracker.reset(frame.rgb, g.mask_ref, masks)
-        manual = self._overlay(frame.rgb, tracked)
+        pre = self._verify("pre", step, ref, masks, g) if check else Condition(True, 1.0, "not checked")
+        self.tracker = None  # a new step: the tracking phase starts from this grounding
+        tracked = self._track(frame, g, masks)
+        manual = self._overlay(frame, tracked)
         self.current = StepPerception(step.step_id, ref, frame.rgb, masks, g, pre, manual)
         self.last_frame, self.last_masks, self.last_manual = frame, tracked, manual
         self._sheet_manual = manual
         self._cycle = 0
         self.stats["ground_s"] += time.perf_counter() - t0
-        if not g.ok and c.tracking != "oracle":
+        if not g.ok and c.stage("tracking") != "tracking.oracle":
             raise self.error(f"step {step.step_id}: grounding failed ({g.reason})")
+        if not check:
+            return self.current
         self.stats["pre_checks"] += 1
         if not pre.ok:
             self.stats["pre_fail"] += 1
@@ -388,40 +377,39 @@ class PerceptionPipeline:
             raise self.error(f"step {step.step_id}: pre-condition failed ({pre.reason})")
         return self.current
 
-    def on_cycle(self, world, step, obs, action) -> None:
-        """Track the masks and overlay them on this cycle's workspace frame (every ``track_every`` cycles)."""
+    def on_cycle(self, obs, action=None, privileged=None) -> SituatedManual | None:
+        """Track the masks and overlay them on this cycle's workspace frame (every ``track_every`` cycles).
+
+        ``action``: the command that led to this frame (the sheet keeps the last manual while carrying). Returns
+        the situated manual of the frame (the last one between ``track_every`` cycles; None before grounding).
+        """
         if self.tracker is None or self.current is None:
-            return
+            return None
         self._cycle += 1
         if self._cycle % self.cfg.track_every:
-            return
+            return self.last_manual
         t0 = time.perf_counter()
-        frame = obs.frames.get("workspace") if getattr(obs, "frames", None) else None
-        self._world = world
-        self._frame = frame = frame if frame is not None else world.render("workspace")
-        masks = self.tracker.update(frame.rgb, frame.seg)
-        manual = self._overlay(frame.rgb, masks)
+        frame = self._observe(obs, privileged)
+        masks = self._track(frame)
+        manual = self._overlay(frame, masks)
         self.last_frame, self.last_masks, self.last_manual = frame, masks, manual
-        self._last_t = getattr(world, "t", None)
+        self._last_t = obs.t
         if getattr(action, "gripper", 0.0) >= 0.5:
             self._sheet_manual = manual  # the last manual while carrying the brick goes on the sheet
         self.stats["frames"] += 1
         self.stats["track_s"] += time.perf_counter() - t0
+        return manual
 
-    def after_skill(self, world, step, truth_failure: str | None = None) -> bool:
-        """The visual post-condition's verdict (``True`` = accept the step); counts it against the ground truth
-        ``truth_failure`` (None = the simulator says the step succeeded)."""
+    def after_skill(self, ctx, obs, truth_failure: str | None = None, privileged=None) -> bool:
+        """The visual post-condition's verdict (``True`` = accept the step) on the observation after the skill;
+        counts it against the ground truth ``truth_failure`` (None = the simulator says the step succeeded)."""
         if self.current is None:
             raise RuntimeError("after_skill() before before_skill()")
-        c = self.cfg
-        frame = self._observe(world)
-        if c.verification == "visual":
-            masks = self._segment(frame)
-            vo = c.verification_opts
-            post = visual_postcondition(self.current.reference, masks, self.current.grounding, verify_config(vo),
-                                        vo.post_warp, c.alignment_opts)
-        else:
-            post = check_oracle(world.engaged(), step.after)
+        step = ctx.step
+        frame = self._observe(obs, privileged)
+        self._step = step
+        masks = self._segment(frame) if "masks" in self.phases["verification"].inputs else None
+        post = self._verify("post", step, self.current.reference, masks, self.current.grounding)
         self.current.post = post
         if not post.ok:
             _LOG.info("step %s: post-condition rejected (truth: %s): %s", step.step_id, truth_failure or "ok",
@@ -446,9 +434,8 @@ class PerceptionPipeline:
         img = step_sheet(cur.reference, cur.frame_rgb, cur.grounding, self._sheet_manual or cur.manual)
         save_png(self.sheets_dir / f"step_{int(step.step_id):02d}.png", img)
 
-    def frame_now(self, world):
-        """The workspace frame tracked at the world's current time step (None if none: render it yourself)."""
-        t = getattr(world, "t", None)
+    def frame_now(self, t: int | None):
+        """The workspace frame tracked at time step ``t`` (None if none: render it yourself)."""
         return self.last_frame if self.last_frame is not None and t is not None and t == self._last_t else None
 
     def images(self) -> dict[str, np.ndarray]:

@@ -1,16 +1,24 @@
-"""Engine adapters of the perception stages (the logic lives in the sibling modules)."""
+"""Engine adapters of the perception stages (the logic lives in the sibling modules).
+
+One module for all of them (about 530 lines, most of it ports and docstrings): the architecture contract lets
+only ``brickcraft.*.stages`` modules import the engine. The phases of the perception pipeline are resolved here
+(:func:`perception_config`): each group's option names a registered stage whose ports fit the phase.
+"""
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field, fields
-from typing import Any
+from typing import Any, Mapping
 
+from brickcraft.engine.calls import StageCall, fitting, resolve_call
 from brickcraft.engine.codec import register_dataclasses
+from brickcraft.engine.errors import ConfigKeyError
 from brickcraft.engine.stage import Stage, register
+from brickcraft.paths import resolve_weights
 from brickcraft.perception.alignment import AlignConfig, align_reference
 from brickcraft.perception.overlay import BBoxOptions, DimOptions, overlay_bbox, overlay_dim, overlay_none
-from brickcraft.perception.pipeline import (OPTIONS, PerceptionConfig, VisualOptions, perception_config, verify_config,
-                                           visual_postcondition)
+from brickcraft.perception.pipeline import PHASES, PerceptionConfig, VisualOptions, verify_config, visual_postcondition
 from brickcraft.perception.render import ReferenceRenderer, RenderConfig
 from brickcraft.perception.segmentation import ColorConfig, segment_color, segment_oracle
 from brickcraft.perception.tracking import Sam2Options, TrackOptions, make_tracker, track_config
@@ -21,10 +29,11 @@ from brickcraft.reasoning.plan import PlanStep
 from brickcraft.sim.camera import CameraModel, Frame
 
 
-# Cache codecs of the perception artifacts and of the perception config with every group's options.
+# Cache codecs of the perception artifacts and of the perception config with the built-in phases' configs (a
+# plugin stage's config has no codec: a pipeline using it is recomputed, which costs nothing).
 register_dataclasses("perception", VisualReference, EntityMasks, Grounding, SituatedManual, Condition,
-                     PerceptionConfig, RenderConfig, AlignConfig,
-                     *sorted({c for group in OPTIONS.values() for c in group.values()}, key=lambda c: c.__name__))
+                     PerceptionConfig, RenderConfig, AlignConfig, ColorConfig, UNetOptions, TrackOptions, Sam2Options,
+                     DimOptions, BBoxOptions, VisualOptions, OracleVerifyOptions)
 
 
 def _log(ctx: Any):
@@ -166,41 +175,64 @@ def _segmenter(name: str, checkpoint: str = ""):
 
 
 class _TrackStage(Stage):
+    """Mask tracking: the first call of a step (``state`` None) starts a tracker from the grounding and the
+    step's masks, later calls update it; ``segmenter`` (``rgb -> EntityMasks``, the loop's segmentation phase)
+    replaces the config's own ``segmenter`` / ``checkpoint`` for re-segmentation."""
+
     version = "1"
     seeded = False
     cacheable = False
-    inputs = {"frame": Frame, "grounding": Grounding, "state": Any, "masks": EntityMasks, "ids": dict}
-    optional_inputs = frozenset({"state", "masks", "ids"})
+    inputs = {"frame": Frame, "grounding": Grounding, "state": Any, "masks": EntityMasks, "segmenter": Any}
+    optional_inputs = frozenset({"grounding", "state", "masks", "segmenter"})
     outputs = {"masks": EntityMasks, "state": Any}
     Config = TrackOptions
     input_files = {"checkpoint": "file"}  # the U-Net weights of the re-segmentation
     kind = ""
 
-    def run(self, ctx: Any, frame: Frame, grounding: Grounding, state: Any = None, masks: EntityMasks | None = None,
-            ids: dict | None = None) -> dict[str, Any]:
+    def _start(self, frame: Frame, grounding: Grounding, masks: EntityMasks | None, segmenter: Any):
         c = self.config
-        if state is None:
-            tcfg = track_config(c)
-            if self.kind == "oracle":
-                if ids is None:
-                    raise ValueError("tracking.oracle needs the ids input")
-                state = make_tracker("oracle", cfg=tcfg, structure_ids=ids["structure"], gripper_ids=ids["gripper"],
-                                     target_ids=ids.get("target", ()), ref_id=ids.get("reference"))
-                state.reset(frame.rgb, grounding.mask_ref)
-                out = state.update(frame.rgb, frame.seg)
-            else:
-                state = make_tracker(self.kind, _segmenter(c.segmenter, c.checkpoint), tcfg)
-                out = state.reset(frame.rgb, grounding.mask_ref, masks)
-        else:
-            out = state.update(frame.rgb, frame.seg)
+        state = make_tracker(self.kind, segmenter or _segmenter(c.segmenter, c.checkpoint), track_config(c))
+        return state, state.reset(frame.rgb, grounding.mask_ref, masks)
+
+    def run(self, ctx: Any, frame: Frame, grounding: Grounding | None = None, state: Any = None,
+            masks: EntityMasks | None = None, segmenter: Any = None) -> dict[str, Any]:
+        if state is not None:
+            return {"masks": state.update(frame.rgb, frame.seg), "state": state}
+        if grounding is None:
+            raise ValueError(f"{self.name}: the first frame of a step needs the grounding input")
+        state, out = self._start(frame, grounding, masks, segmenter)
         return {"masks": out, "state": state}
 
 
-for _kind in ("reseg", "flow", "oracle"):
+for _kind in ("reseg", "flow"):
     _cls = type(f"Track{_kind.capitalize()}Stage", (_TrackStage,), {"kind": _kind,
                                                                      "__doc__": f"Mask tracking: {_kind}."})
     _cls.__module__ = __name__
     register(f"tracking.{_kind}")(_cls)
+
+
+@register("tracking.oracle")
+class TrackOracleStage(Stage):
+    """Mask tracking: oracle (privileged: the segmentation buffer and the body ``ids`` of the first frame)."""
+
+    version = "1"
+    seeded = False
+    cacheable = False
+    inputs = {"frame": Frame, "grounding": Grounding, "state": Any, "ids": dict}
+    optional_inputs = frozenset({"grounding", "state", "ids"})
+    outputs = {"masks": EntityMasks, "state": Any}
+    Config = TrackOptions
+
+    def run(self, ctx: Any, frame: Frame, grounding: Grounding | None = None, state: Any = None,
+            ids: dict | None = None) -> dict[str, Any]:
+        if state is None:
+            if ids is None or grounding is None:
+                raise ValueError("tracking.oracle: the first frame of a step needs the grounding and ids inputs")
+            state = make_tracker("oracle", cfg=track_config(self.config), structure_ids=ids["structure"],
+                                 gripper_ids=ids["gripper"], target_ids=ids.get("target", ()),
+                                 ref_id=ids.get("reference"))
+            state.reset(frame.rgb, grounding.mask_ref)
+        return {"masks": state.update(frame.rgb, frame.seg), "state": state}
 
 
 _SAM2: dict[tuple, Any] = {}
@@ -214,22 +246,16 @@ class TrackSam2Stage(_TrackStage):
     input_files = {"segmenter_checkpoint": "file"}  # the SAM 2 weights are checked by the config itself
     kind = "sam2"
 
-    def run(self, ctx: Any, frame: Frame, grounding: Grounding, state: Any = None, masks: EntityMasks | None = None,
-            ids: dict | None = None) -> dict[str, Any]:
-        c = self.config
-        if state is None:
-            from brickcraft.perception.tracking import load_sam2_predictor
+    def _start(self, frame: Frame, grounding: Grounding, masks: EntityMasks | None, segmenter: Any):
+        from brickcraft.perception.tracking import load_sam2_predictor
 
-            key = (c.checkpoint, c.model_cfg, c.device)
-            if key not in _SAM2:
-                _SAM2[key] = load_sam2_predictor(c.checkpoint, c.model_cfg, c.device)
-            tcfg = track_config(c)
-            state = make_tracker("sam2", _segmenter(c.segmenter, c.segmenter_checkpoint), tcfg,
-                                 sam2={"predictor": _SAM2[key]})
-            out = state.reset(frame.rgb, grounding.mask_ref, masks)
-        else:
-            out = state.update(frame.rgb, frame.seg)
-        return {"masks": out, "state": state}
+        c = self.config
+        key = (c.checkpoint, c.model_cfg, c.device)
+        if key not in _SAM2:
+            _SAM2[key] = load_sam2_predictor(c.checkpoint, c.model_cfg, c.device)
+        state = make_tracker("sam2", segmenter or _segmenter(c.segmenter, c.segmenter_checkpoint), track_config(c),
+                             sam2={"predictor": _SAM2[key]})
+        return state, state.reset(frame.rgb, grounding.mask_ref, masks)
 
 
 # --- overlay -------------------------------------------------------------------------------------------------------
@@ -278,45 +304,51 @@ class NoOverlayStage(Stage):
 @register("verification.visual")
 class VisualVerificationStage(Stage):
     """Pre-condition (observed structure = expected before) or post-condition (= expected after), with the
-    perception pipeline's rule (``post_warp``, default alignment settings for the ``after`` warp)."""
+    rule ``post_warp``. ``mode`` (input) overrides the config's; ``alignment``: the settings of the after-state
+    re-alignment (default: AlignConfig's)."""
 
     version = "2"  # 2: the post-condition follows post_warp (default either), as the pipeline's
     seeded = False
-    inputs = {"reference": VisualReference, "masks": EntityMasks, "grounding": Grounding}
-    optional_inputs = frozenset({"grounding"})
+    inputs = {"reference": VisualReference, "masks": EntityMasks, "grounding": Grounding, "mode": str,
+              "alignment": AlignConfig}
+    optional_inputs = frozenset({"grounding", "mode", "alignment"})
     outputs = {"condition": Condition}
     Config = VisualOptions
 
-    def run(self, ctx: Any, reference: VisualReference, masks: EntityMasks,
-            grounding: Grounding | None = None) -> dict[str, Any]:
+    def run(self, ctx: Any, reference: VisualReference, masks: EntityMasks, grounding: Grounding | None = None,
+            mode: str | None = None, alignment: AlignConfig | None = None) -> dict[str, Any]:
         c = self.config
         vc = verify_config(c)
-        if c.mode == "pre":
+        mode = mode or c.mode
+        if mode == "pre":
             cond, _ = check_precondition(reference, masks, grounding, vc)
-        elif c.mode == "post":
+        elif mode == "post":
             if grounding is None:
                 _, grounding = check_precondition(reference, masks, None, vc)
-            cond = visual_postcondition(reference, masks, grounding, vc, c.post_warp)
+            cond = visual_postcondition(reference, masks, grounding, vc, c.post_warp, alignment)
         else:
-            raise ValueError(f"verification.visual: mode must be 'pre' or 'post', got {c.mode!r}")
+            raise ValueError(f"verification.visual: mode must be 'pre' or 'post', got {mode!r}")
         return {"condition": cond}
 
 
 @register("verification.oracle")
 class OracleVerificationStage(Stage):
-    """Ground truth from the simulator: ``engaged`` = the world's ``engaged()``."""
+    """Ground truth from the simulator (privileged): ``engaged`` = the world's ``engaged()``; ``mode`` (input)
+    overrides the config's."""
 
     version = "1"
     seeded = False
     cacheable = False
-    inputs = {"step": PlanStep, "engaged": dict}
+    inputs = {"step": PlanStep, "engaged": dict, "mode": str}
+    optional_inputs = frozenset({"mode"})
     outputs = {"condition": Condition}
     Config = OracleVerifyOptions
 
-    def run(self, ctx: Any, step: PlanStep, engaged: dict) -> dict[str, Any]:
-        if self.config.mode not in ("pre", "post"):
-            raise ValueError(f"verification.oracle: mode must be 'pre' or 'post', got {self.config.mode!r}")
-        expected = step.before if self.config.mode == "pre" else step.after
+    def run(self, ctx: Any, step: PlanStep, engaged: dict, mode: str | None = None) -> dict[str, Any]:
+        mode = mode or self.config.mode
+        if mode not in ("pre", "post"):
+            raise ValueError(f"verification.oracle: mode must be 'pre' or 'post', got {mode!r}")
+        expected = step.before if mode == "pre" else step.after
         return {"condition": check_oracle(engaged, expected)}
 
 
@@ -347,6 +379,23 @@ class PerceptionBenchStage(Stage):
         if hasattr(ctx, "add_metrics"):
             ctx.add_metrics({f"latency_ms/{r['tracker']}": r["median_ms"] for r in rep["trackers"]})
         return {"report": rep}
+
+
+@register("bench.track_frames")
+class TrackFramesStage(Stage):
+    """Recorded frames of an approach with the step's grounding and first masks, for the per-cycle engine
+    benchmark (``bench.engine_loop``)."""
+
+    version = "1"
+    seeded = False
+    cacheable = False
+    outputs = {"frames": list, "grounding": Grounding, "masks": EntityMasks}
+    Config = BenchConfig  # frames, size (repeats unused)
+
+    def run(self, ctx: Any) -> dict[str, Any]:
+        from brickcraft.perception.bench import tracking_inputs
+
+        return tracking_inputs(self.config.frames, self.config.size)
 
 
 @dataclass
@@ -394,12 +443,58 @@ class PerceptionEvalStage(Stage):
 
 
 # --- execution by pixels -------------------------------------------------------------------------------------------
+register_dataclasses("perception", StageCall)  # a phase of the pipeline (its config: a registered dataclass)
+
+#: The built-in stage of each phase when a recipe selects none.
+DEFAULT_PHASES = {"segmentation": "segmentation.unet", "alignment": "alignment.ecc", "tracking": "tracking.reseg",
+                  "overlay": "overlay.dim", "verification": "verification.visual"}
+
+
+def phase(group: str, spec: Mapping[str, Any] | None) -> StageCall:
+    """``group``'s phase from an option dict (``_stage_`` + fields, as in ``stages/<group>/``; empty: the default
+    stage), checked against the ports of :data:`~brickcraft.perception.pipeline.PHASES` (raises
+    ``ConfigKeyError``, a ValueError naming the group or key, the ports and the stages that fit)."""
+    ports = PHASES[group]
+    return resolve_call(group, spec or {"_stage_": DEFAULT_PHASES[group]}, ports.offers, ports.needs)
+
+
+def fitting_stages(group: str) -> list[str]:
+    """Registered ``<group>.*`` stages whose ports fit ``group``'s phase."""
+    return fitting(group, PHASES[group].offers, PHASES[group].needs)
+
+
+def perception_config(segmentation: Mapping | None = None, alignment: Mapping | None = None,
+                      tracking: Mapping | None = None, overlay: Mapping | None = None,
+                      verification: Mapping | None = None, render: RenderConfig | None = None,
+                      track_every: int = 1, sheets: bool = True, unet_checkpoint: str = "") -> PerceptionConfig:
+    """The perception pipeline from option dicts (``_stage_`` + fields; a missing group takes
+    :data:`DEFAULT_PHASES`). ``unet_checkpoint``: weights for ``segmentation.unet`` when its own ``checkpoint``
+    is empty (a path, or a file name in ``brickcraft/perception/weights/``; "" = the committed ``unet_seg.pt``)."""
+    given = {"segmentation": segmentation, "alignment": alignment, "tracking": tracking, "overlay": overlay,
+             "verification": verification}
+    phases = {g: phase(g, spec) for g, spec in given.items()}
+    seg = phases["segmentation"]
+    if seg.stage == "segmentation.unet" and not seg.config.checkpoint and unet_checkpoint:
+        phases["segmentation"] = StageCall(seg.stage, dataclasses.replace(
+            seg.config, checkpoint=str(resolve_weights(unet_checkpoint, "perception"))))
+    if int(track_every) < 1:
+        raise ConfigKeyError("track_every", f"perception: track_every must be >= 1, got {track_every}")
+    return PerceptionConfig(phases, render=render or RenderConfig(), track_every=int(track_every), sheets=sheets)
+
+
+def oracle_config(**kw: Any) -> PerceptionConfig:
+    """The simulator-state pipeline (privileged): oracle segmentation, tracking and verification (ECC still runs)."""
+    return perception_config({"_stage_": "segmentation.oracle"}, None, {"_stage_": "tracking.oracle"}, None,
+                             {"_stage_": "verification.oracle"}, **kw)
+
+
 @dataclass
 class PipelineStageConfig:
-    """The five perception groups' selected options (``_stage_`` + fields each; {} = the default option) and
-    ``track_every`` (track + overlay every N control cycles) / ``sheets`` (per-step picture sheets) /
-    ``unet_checkpoint`` (weights for ``segmentation=unet`` when its option leaves ``checkpoint`` empty: a path or
-    a file name in ``brickcraft/perception/weights/``)."""
+    """The five perception groups' selected options (``_stage_`` + fields each; {} = the default stage): any
+    registered stage whose ports fit the phase (:data:`brickcraft.perception.pipeline.PHASES`). ``track_every``
+    (track + overlay every N control cycles) / ``sheets`` (per-step picture sheets) / ``unet_checkpoint``
+    (weights for ``segmentation.unet`` when its option leaves ``checkpoint`` empty: a path or a file name in
+    ``brickcraft/perception/weights/``)."""
 
     segmentation: dict = field(default_factory=dict)
     alignment: dict = field(default_factory=dict)
@@ -411,10 +506,10 @@ class PipelineStageConfig:
     unet_checkpoint: str = ""
 
     def __post_init__(self) -> None:
-        for g in ("segmentation", "alignment", "tracking", "overlay", "verification"):
+        for g in PHASES:
             v = getattr(self, g)
             setattr(self, g, dict(v) if v else {})
-        # builds (and so checks) every group's option name and keys: unknown ones fail validation
+        # resolves (and so checks) every phase's stage, ports and keys: a wrong one fails validation
         self.built = perception_config(self.segmentation, self.alignment, self.tracking, self.overlay,
                                        self.verification, track_every=self.track_every, sheets=self.sheets,
                                        unet_checkpoint=self.unet_checkpoint)
@@ -422,10 +517,11 @@ class PipelineStageConfig:
 
 @register("perception.pipeline")
 class PerceptionPipelineStage(Stage):
-    """The perception pipeline's configuration (segmentation, alignment, tracking, overlay, verification) for
-    ``sim.execute_plan``'s ``perception`` input; the executor builds the live pipeline in its own world."""
+    """The perception pipeline (a phase stage per group: segmentation, alignment, tracking, overlay,
+    verification) for ``sim.execute_plan``'s ``perception`` input; the executor builds the live pipeline in its
+    own world."""
 
-    version = "2"  # 2: verification options carry post_rank*, tracking may be sam2
+    version = "3"  # 3: the phases are registered stages called through their ports
     seeded = False
     outputs = {"perception": PerceptionConfig}
     Config = PipelineStageConfig
@@ -433,7 +529,9 @@ class PerceptionPipelineStage(Stage):
     input_files = {"segmentation.checkpoint": "file", "tracking.checkpoint": "file"}
 
     def run(self, ctx: Any) -> dict[str, Any]:
+        built = self.config.built
         log = _log(ctx)
         if log is not None:
-            log.info("perception: %s", self.config.built.label)
-        return {"perception": self.config.built}
+            log.info("perception: %s%s", built.label, " (privileged: an oracle phase reads the simulator)"
+                     if built.privileged else "")
+        return {"perception": built}

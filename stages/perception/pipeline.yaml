@@ -2,7 +2,8 @@
 # selected group options in (recipes/castle.yaml):
 #   perception: {stage: perception.pipeline, config: {segmentation: "${segmentation}", alignment: "${alignment}",
 #                tracking: "${tracking}", overlay: "${overlay}", verification: "${verification}"}}
-# {} for a group = its default option (unet, ecc, reseg, dim, visual).
+# {} for a group = its default option (unet, ecc, reseg, dim, visual); an option may name any registered stage
+# whose ports fit the phase (docs/engine.md "Phases"): a wrong one is refused before the run.
 _stage_: perception.pipeline
 segmentation: {}
 alignment: {}

@@ -53,7 +53,7 @@ def test_message_names_only_the_weights_when_the_package_is_there(monkeypatch, t
 @needs_missing
 def test_stage_and_pipeline_configs_refuse_before_the_run():
     from brickcraft.engine import registry
-    from brickcraft.perception.pipeline import perception_config
+    from brickcraft.perception.stages import perception_config
 
     with pytest.raises(ValueError, match="tracking.sam2 cannot run.*not installed.*sam2.1_hiera_tiny.pt"):
         registry()["tracking.sam2"].Config()

@@ -112,10 +112,10 @@ def test_resolve_weights_finds_committed_names_and_rejects_unknown():
 
 
 def test_pipeline_unet_option_takes_fill_holes_and_rejects_unknown_keys():
-    from brickcraft.perception.pipeline import perception_config
+    from brickcraft.perception.stages import perception_config
 
     cfg = perception_config(segmentation={"_stage_": "segmentation.unet", "fill_holes_px": 0})
-    assert cfg.segmentation_opts.fill_holes_px == 0
-    assert perception_config().segmentation_opts.fill_holes_px > 0
-    with pytest.raises(ValueError, match="fill_hole"):
+    assert cfg.phases["segmentation"].config.fill_holes_px == 0
+    assert perception_config().phases["segmentation"].config.fill_holes_px > 0
+    with pytest.raises(ValueError, match="'fill_hole' of segmentation.unet: unknown config key.*fill_holes_px"):
         perception_config(segmentation={"_stage_": "segmentation.unet", "fill_hole": 3})

@@ -82,19 +82,25 @@ def test_stage_chain_render_segment_align_track_overlay_verify(scenes, tmp_path)
                                                                                           engaged=engaged)
 
 
-def test_stage_configs_are_the_pipeline_option_dataclasses():
-    # One dataclass per option: the stage a recipe runs and the perception pipeline read the same fields.
-    import dataclasses
+def test_every_option_in_stages_fits_its_phase():
+    # The pipeline calls the option's registered stage through its ports: each option file of the five phase
+    # groups names a stage that fits (the loop offers what it needs and reads what it gives).
+    import yaml
 
-    from brickcraft.perception.pipeline import OPTIONS
+    from brickcraft.perception.pipeline import PHASES
+    from brickcraft.perception.stages import fitting_stages, phase
 
+    root = Path(__file__).resolve().parents[2] / "stages"
+    for group in PHASES:
+        files = sorted((root / group).glob("*.yaml"))
+        assert files, group
+        for f in files:
+            spec = yaml.safe_load(f.read_text())
+            if spec["_stage_"] == "tracking.sam2":
+                continue  # its config refuses to build without the optional package (tested in test_perception_sam2)
+            ph = phase(group, spec)
+            assert ph.stage in fitting_stages(group), f"{group}/{f.name}"
+    assert "overlay.dim" not in fitting_stages("segmentation")
     reg = registry()
-    for group, options in OPTIONS.items():
-        for name, cls in options.items():
-            stage = reg[f"{group}.{name}"]
-            if dataclasses.fields(cls):
-                assert stage.Config is cls, f"{group}.{name}: stage Config {stage.Config.__name__} != {cls.__name__}"
-            else:
-                assert not dataclasses.fields(stage.Config), f"{group}.{name}"
     with pytest.raises(ValueError, match="post_warp"):
         reg["verification.visual"].Config(post_warp="sideways")
