@@ -1,10 +1,12 @@
-"""Situated-manual augmentation of recorded episodes: the grounding sub-pipeline over every frame.
+"""Situated-manual augmentation of recorded episodes: the loop's perception pipeline over every frame.
 
-Per episode: render the expected state of its step from the nominal camera (``brickcraft.perception.render``),
-segment the first workspace frame, align the rendered structure onto it with ECC (``alignment``), track the
-reference / gripper / target masks through the remaining frames (``tracking``), and overlay (``overlay``: dim
-or bbox). The result is a layer ``manual_<style>`` beside the raw frames (see :mod:`brickcraft.data.store`).
-With ``segmenter="oracle"`` the recorded ground-truth masks replace segmentation, alignment and tracking.
+Per episode: the same :class:`~brickcraft.perception.pipeline.PerceptionPipeline`, with the same phase stages and
+parameters, that grounds and tracks a step in the execution loop (and that a single-step trial runs for the learned
+policy, ``LearnedConfig.perception``): render the expected state of its step from the nominal camera, segment the
+first workspace frame, align the rendered structure onto it with ECC, track the reference / gripper / target masks
+through the remaining frames and overlay them (``dim`` or ``bbox``). The result is a layer ``manual_<style>``
+beside the raw frames (see :mod:`brickcraft.data.store`). With ``segmenter="oracle"`` the recorded ground-truth
+masks replace segmentation, alignment and tracking (the overlay is still the pipeline's).
 """
 
 from __future__ import annotations
@@ -43,22 +45,33 @@ class AugmentSettings:
     def layer(self) -> str:
         return f"manual_{self.overlay}"
 
+    def phases(self) -> dict[str, dict]:
+        """The perception phases as option dicts (``_stage_`` + fields), as ``LearnedConfig.perception`` gives them."""
+        if self.overlay not in ("dim", "bbox"):
+            raise ValueError(f"augment: unknown overlay {self.overlay!r} (dim, bbox)")
+        if self.segmenter not in ("color", "unet", "oracle"):
+            raise ValueError(f"augment: unknown segmenter {self.segmenter!r} (unet, color, oracle)")
+        seg: dict[str, Any] = {"_stage_": f"segmentation.{self.segmenter if self.segmenter != 'oracle' else 'color'}"}
+        if self.segmenter == "unet":
+            seg.update(checkpoint=self.checkpoint, threads=1)
+        ov: dict[str, Any] = {"floor": self.floor, "ramp_px": self.ramp_px} if self.overlay == "dim" \
+            else {"thickness": self.thickness}
+        return {"segmentation": seg, "alignment": {"_stage_": "alignment.ecc"},
+                "tracking": {"_stage_": f"tracking.{self.tracker}"}, "overlay": {"_stage_": f"overlay.{self.overlay}", **ov}}
 
-_SEGMENTERS: dict[str, Any] = {}
+
+_CONFIGS: dict[tuple, Any] = {}
 
 
-def _segmenter(s: AugmentSettings):
-    if s.segmenter == "color":
-        from brickcraft.perception.segmentation import segment_color
+def _pipeline(s: AugmentSettings):
+    """A fresh pipeline for one episode; the phases (and a loaded U-Net) are built once per settings."""
+    from brickcraft.perception.pipeline import PerceptionPipeline
+    from brickcraft.perception.stages import perception_config
 
-        return segment_color
-    if s.segmenter == "unet":
-        if s.checkpoint not in _SEGMENTERS:
-            from brickcraft.perception.unet import UNetSegmenter
-
-            _SEGMENTERS[s.checkpoint] = UNetSegmenter(s.checkpoint or None, threads=1)
-        return _SEGMENTERS[s.checkpoint]
-    raise ValueError(f"augment: unknown segmenter {s.segmenter!r} (unet, color, oracle)")
+    key = tuple(sorted((k, str(v)) for k, v in vars(s).items()))
+    if key not in _CONFIGS:
+        _CONFIGS[key] = perception_config(**s.phases(), sheets=False)
+    return PerceptionPipeline(_CONFIGS[key], sheets_dir=None)
 
 
 def _case_step(entry: dict):
@@ -71,16 +84,6 @@ def _case_step(entry: dict):
     return as_skill_case(load_eval_case(path)).plan_step()
 
 
-def _overlay(s: AugmentSettings, rgb: np.ndarray, masks) -> np.ndarray:
-    from brickcraft.perception.overlay import overlay_bbox, overlay_dim
-
-    if s.overlay == "dim":
-        return overlay_dim(rgb, masks, s.floor, s.ramp_px).rgb
-    if s.overlay == "bbox":
-        return overlay_bbox(rgb, masks, s.thickness).rgb
-    raise ValueError(f"augment: unknown overlay {s.overlay!r} (dim, bbox)")
-
-
 def _iou(a: np.ndarray, b: np.ndarray) -> float:
     u = np.count_nonzero(a | b)
     return 1.0 if u == 0 else float(np.count_nonzero(a & b)) / u
@@ -89,12 +92,12 @@ def _iou(a: np.ndarray, b: np.ndarray) -> float:
 def augment_episode(store: EpisodeStore, episode: int, settings: AugmentSettings | None = None,
                     overwrite: bool = False) -> dict:
     """Write the situated-manual layer of one episode; returns its layer index entry (existing one: resume)."""
-    from brickcraft.perception.alignment import align_reference
-    from brickcraft.perception.render import ReferenceRenderer, RenderConfig
-    from brickcraft.perception.tracking import make_tracker
-    from brickcraft.perception.types import EntityMasks
+    from brickcraft.perception.types import EntityMasks, PerceptionError
+    from brickcraft.sim.camera import Frame
+    from brickcraft.sim.interface import Observation
 
     s = settings or AugmentSettings()
+    s.phases()  # unknown options fail before any work
     entry = store.entry(episode)
     if entry is None:
         raise StoreError(f"{store.root}: episode {episode} is not done (nothing to augment)")
@@ -106,24 +109,41 @@ def augment_episode(store: EpisodeStore, episode: int, settings: AugmentSettings
     ws = a["ws_rgb"]
     h, w = ws.shape[1:3]
     step = _case_step(entry)
-    with ReferenceRenderer(RenderConfig(width=w, height=h)) as r:
-        ref = r.render_plan_step(step, alternatives=())  # misplacements serve only verification
+    ctx = _StepOnly(step)
     gt = all(k in a for k in ("mask_ref", "mask_str", "mask_grip", "mask_tgt"))
-    if s.segmenter == "oracle":
-        if not gt:
-            raise StoreError(f"episode {episode}: no recorded masks for segmenter='oracle'")
-        masks = [EntityMasks(a["mask_str"][t], a["mask_grip"][t], a["mask_tgt"][t], a["mask_ref"][t])
-                 for t in range(len(ws))]
-        grounded, score, reason = True, 1.0, "oracle"
-    else:
-        seg = _segmenter(s)
-        m0 = seg(ws[0])
-        g = align_reference(ref.mask_str, ref.mask_ref, m0.structure, ignore=m0.gripper | m0.target)
-        grounded, score, reason = bool(g.ok), float(g.score), g.reason
-        tracker = make_tracker(s.tracker, seg)
-        masks = [tracker.reset(ws[0], g.mask_ref, m0)]
-        masks += [tracker.update(ws[t]) for t in range(1, len(ws))]
-    manual = np.stack([_overlay(s, ws[t], masks[t]) for t in range(len(ws))])
+    pp = _pipeline(s)
+    try:
+        if s.segmenter == "oracle":
+            if not gt:
+                raise StoreError(f"episode {episode}: no recorded masks for segmenter='oracle'")
+            masks = [EntityMasks(a["mask_str"][t], a["mask_grip"][t], a["mask_tgt"][t], a["mask_ref"][t])
+                     for t in range(len(ws))]
+            overlay = pp.phases["overlay"]  # the pipeline's overlay phase, called through its ports
+            manual = np.stack([overlay(frame=Frame(ws[t], None, None, None), masks=masks[t])["manual"].rgb
+                               for t in range(len(ws))])
+            from brickcraft.perception.render import ReferenceRenderer, RenderConfig
+
+            with ReferenceRenderer(RenderConfig(width=w, height=h)) as r:
+                ref = r.render_plan_step(step, alternatives=())
+            grounded, score, reason = True, 1.0, "oracle"
+        else:
+            def obs(t: int) -> Observation:
+                return Observation({"workspace": Frame(ws[t], None, None, None)}, None, t)
+
+            try:  # a failed grounding still tracks (from the fallback warp) and is recorded as not grounded
+                first = pp.before_skill(ctx, obs(0), check=False)
+            except PerceptionError:
+                first = pp.current
+            g = first.grounding
+            grounded, score, reason = bool(g.ok), float(g.score), g.reason
+            ref = first.reference
+            manual, masks = [first.manual.rgb], [pp.last_masks]
+            for t in range(1, len(ws)):
+                manual.append(pp.on_cycle(obs(t)).rgb)
+                masks.append(pp.last_masks)
+            manual = np.stack(manual)
+    finally:
+        pp.close()
     est = np.stack([m.reference if m.reference is not None else np.zeros((h, w), bool) for m in masks])
     info = {"overlay": s.overlay, "segmenter": s.segmenter, "tracker": s.tracker if s.segmenter != "oracle" else "",
             "grounded": grounded, "align_score": round(score, 4), "reason": reason,
@@ -134,3 +154,10 @@ def augment_episode(store: EpisodeStore, episode: int, settings: AugmentSettings
     arrays = {"manual_rgb": manual, "mask_ref_est": est, "grounded": np.array(grounded),
               "ref_rgb": ref.rgb, "goal_rgb": ref.rgb_after}
     return store.write_layer(episode, s.layer, arrays, info)
+
+
+@dataclass
+class _StepOnly:
+    """The part of a :class:`~brickcraft.sim.interface.StepContext` the pipeline reads: the plan step."""
+
+    step: Any

@@ -96,7 +96,7 @@ class RecordingPolicy:
     """Wraps a runner policy: asks for both views each cycle and records (observation, action, GT masks).
 
     Args:
-        policy: the wrapped policy (``reset(step, world)``, ``act(obs)``, ``done``, optional ``phase``).
+        policy: the wrapped policy (``reset(ctx, obs[, privileged])``, ``act(obs)``, ``done``, optional ``phase``).
         recorder: where cycles go.
         masks: record ground-truth masks from the workspace segmentation buffer.
     """
@@ -116,8 +116,15 @@ class RecordingPolicy:
     def phase(self) -> str:
         return getattr(self.policy, "phase", "")
 
-    def reset(self, step, world) -> None:
-        self.policy.reset(step, world)
+    #: PRIVILEGED: the recorded ground-truth masks come from simulator body ids (so the run reports it)
+    privileged: bool = True
+
+    def reset(self, ctx, obs, privileged) -> None:
+        if getattr(self.policy, "privileged", False):
+            self.policy.reset(ctx, obs, privileged)
+        else:
+            self.policy.reset(ctx, obs)
+        step, world = ctx.step, privileged.world
         b = world.bodies
         self._ids = {"mask_ref": [b.get(step.ref.id)] if step.ref is not None else [],
                      "mask_str": [b[x.id] for x in step.before if x.id in b],

@@ -144,7 +144,9 @@ class CollectSummaryStage(Stage):
                                "demos/success_rate": float(np.mean([bool(e["success"]) for e in entries]))
                                if entries else 0.0,
                                "demos/steps": int(sum(e["steps"] for e in entries)),
-                               "demos/episodes_per_min_per_process": round(_rate(entries), 2)}
+                               "demos/episodes_per_min_per_process": round(_rate(entries), 2),
+                               # the scripted demonstrator, the held start and the ground-truth masks are privileged
+                               "privileged": 1}
         for skill in sorted({e["skill"] for e in entries}):
             es = [e for e in entries if e["skill"] == skill]
             m[f"demos/{skill}/episodes"] = len(es)

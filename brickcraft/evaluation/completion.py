@@ -21,6 +21,7 @@ def episode_metrics(episodes: Sequence) -> dict[str, float]:
         "bricks_total": float(np.mean([e.bricks_total for e in episodes])),
         "retries": int(sum(e.retries for e in episodes)),
         "episodes": len(episodes),
+        "privileged": int(any(getattr(e, "privileged", 0) for e in episodes)),  # any privileged part ran
     }
     for k in FAILURE_CLASSES:
         out[f"failures/{k}"] = int(sum(e.failures.get(k, 0) for e in episodes))
@@ -38,7 +39,8 @@ def skill_trial_metrics(trials: Iterable) -> dict[str, float]:
         if t.failure:
             fails[t.failure] += 1
     out: dict[str, float] = {"success_rate": float(np.mean([t.success for t in trials])) if trials else 0.0,
-                             "trials": len(trials)}
+                             "trials": len(trials),
+                             "privileged": int(any(getattr(t, "privileged", 0) for t in trials))}
     out.update({k: float(np.mean(v)) for k, v in sorted(groups.items())})
     out.update({f"failures/{k}": v for k, v in fails.items()})
     return out

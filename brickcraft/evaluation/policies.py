@@ -54,9 +54,9 @@ def trial_policy(base: Any, seed: int) -> Any:
       (exactly what :func:`~brickcraft.execution.jobs.run_job` runs without a policy, so the scripted numbers are
       reproduced).
     * :class:`~brickcraft.skills.learned.LearnedPolicy`: a new closed-loop wrapper around the same loaded
-      ``DiffusionPolicy`` with ``seed`` mixed into its noise seed (fresh history, queue and tracker).
+      ``DiffusionPolicy`` with ``seed`` mixed into its noise seed (fresh history and queue).
     * anything with ``for_trial(seed)``: that; any other object is reused as is (it must reset itself in
-      ``reset(step, world)``).
+      ``reset(ctx, obs)``).
     """
     from brickcraft.skills.learned import LearnedPolicy
     from brickcraft.skills.scripted import ScriptedExpert

@@ -80,7 +80,8 @@ def completion_by_design(episodes: Sequence) -> dict[str, float]:
             fails[k] = fails.get(k, 0) + int(v)
     out: dict[str, float] = {"completion_rate": float(np.mean([e.completion_rate for e in episodes]))
                              if episodes else 0.0, "episodes": len(episodes),
-                             "retries": int(sum(e.retries for e in episodes))}
+                             "retries": int(sum(e.retries for e in episodes)),
+                             "privileged": int(any(getattr(e, "privileged", 0) for e in episodes))}
     for d, v in groups.items():
         out[f"completion_rate/{d}"] = float(np.mean(v))
         out[f"completion_rate_std/{d}"] = float(np.std(v))

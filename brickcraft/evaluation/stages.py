@@ -160,7 +160,7 @@ class PolicySpecStage(Stage):
     outputs = {"spec": PolicySpec, "label": str}
     cacheable = False
     Config = PolicySpecConfig
-    input_files = {"policy.checkpoint": "file", "policy.segmenter_checkpoint": "file"}
+    input_files = {"policy.checkpoint": "file"}
 
     @classmethod
     def resolve_input(cls, key: str, value: str) -> _Path:

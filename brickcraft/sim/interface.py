@@ -1,17 +1,21 @@
-"""What crosses between a world and whatever drives it: the command (:class:`Action`) and what is sensed
-(:class:`Proprio`, :class:`Observation`).
+"""What crosses between a world and whatever drives it: the command (:class:`Action`), what is sensed
+(:class:`Proprio`, :class:`Observation`) and what a skill knows of its step (:class:`StepContext`,
+:class:`Calibration`).
 
 Plain data with no simulator behind it, so skills, controller rules and perception can import these types
-without importing the live world (:mod:`brickcraft.sim.world`).
+without importing the live world (:mod:`brickcraft.sim.world`). This is the observation contract: a policy, a
+skill, a controller rule or a perception stage gets an :class:`Observation` and a :class:`StepContext`, never the
+world; oracle parts get an explicit :class:`~brickcraft.sim.privileged.Privileged` handle besides.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Any, Callable
 
 import numpy as np
 
-from brickcraft.sim.camera import Frame
+from brickcraft.sim.camera import CameraModel, Frame
 
 
 @dataclass
@@ -66,8 +70,86 @@ class Proprio:
 
 @dataclass
 class Observation:
-    """What one control cycle observes: rendered views by name and proprioception."""
+    """What one control cycle observes.
+
+    Attributes:
+        frames: rendered views by name (RGB and depth as rendered; a frame's ``seg`` buffer is PRIVILEGED and
+            read only by oracle parts).
+        proprio: proprioception with named fields, the wrist force reading among them.
+        t: physics steps run so far (time).
+        commanded: the controller's last commanded ``(pos_m, yaw_rad)`` (the arm's own command, known to any
+            controller), None before the first command.
+        manual: the situated manual (:class:`~brickcraft.perception.types.SituatedManual`) that the loop's
+            perception produced for this frame, None where no perception runs.
+    """
 
     frames: dict[str, Frame]
     proprio: Proprio
     t: int
+    commanded: tuple[np.ndarray, float] | None = None
+    manual: Any = None
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """Fixed calibration a skill may use: the nominal cameras, the baseplate pose, the table and the control rate.
+
+    Attributes:
+        workspace_camera: nominal workspace camera (intrinsics and extrinsics; a trial's jittered camera is not
+            known to the robot).
+        plate_origin_m: float[3] world position of the baseplate's stud-grid origin (its top surface).
+        table_height_m: height of the table top.
+        control_hz: control cycles per second.
+    """
+
+    workspace_camera: CameraModel
+    plate_origin_m: tuple[float, float, float]
+    table_height_m: float
+    control_hz: float
+
+
+@dataclass
+class StepContext:
+    """What a skill knows of its plan step: the step's symbols and fixed calibration.
+
+    Attributes:
+        step: the plan step (``PlanStep``: ``tgt``, ``ref``, ``tau``, ``before``, ``after``, design frame).
+        calibration: the fixed calibration.
+        render_expected: lazy renderer of the expected state from the nominal camera, ``(width, height) ->
+            VisualReference`` (None where nothing can render it).
+    """
+
+    step: Any
+    calibration: Calibration
+    render_expected: Callable[[int, int], Any] | None = field(default=None, repr=False)
+
+    @property
+    def tau(self) -> Any:
+        """The step's task encoding (None for the first brick)."""
+        return self.step.tau
+
+    @property
+    def target(self) -> Any:
+        """The target brick (type, colour, designed pose in the design frame)."""
+        return self.step.tgt
+
+    @property
+    def reference(self) -> Any:
+        """The reference brick (None for the first brick)."""
+        return self.step.ref
+
+    @property
+    def layer(self) -> int:
+        """The designed layer of the target."""
+        return int(self.step.tgt.pos[2])
+
+    @property
+    def grasp_axis(self) -> str | None:
+        """The grasp axis the plan chose (``x`` / ``y``), None when the plan has none."""
+        return getattr(self.step, "grasp_axis", None)
+
+    def expected(self, width: int, height: int) -> Any:
+        """The rendered expected state of the step at ``width`` x ``height`` (raises when none can be rendered)."""
+        if self.render_expected is None:
+            raise RuntimeError(f"step {getattr(self.step, 'step_id', '?')}: no expected-state renderer given")
+        return self.render_expected(width, height)

@@ -47,7 +47,7 @@ class EpisodeRecorder:
         if self.every and self.cycle % self.every == 0:
             pp = self.perception
             for name in ("workspace", "wrist"):
-                shared = pp.frame_now(world) if pp is not None and name == "workspace" else None
+                shared = pp.frame_now(world.t) if pp is not None and name == "workspace" else None
                 frame = obs.frames.get(name) or shared or world.render(name)
                 rec.image(f"camera/{name}", frame.rgb)
                 if name == "workspace" and self.steps_dir is not None:

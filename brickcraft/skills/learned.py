@@ -1,28 +1,31 @@
-"""The learned assembly skill as a closed-loop policy of the simulator's runner.
+"""The learned assembly skill as a closed-loop policy of the execution loop.
 
 :class:`LearnedPolicy` wraps a trained :class:`~brickcraft.skills.diffusion.DiffusionPolicy` (BrickCraft or
-GI-DP) behind the runner's protocol (``reset(step, world)``, ``act(obs) -> Action``, ``done``, ``views``,
-``phase``). Per skill execution:
+GI-DP) behind the loop's protocol (``reset(ctx, obs)``, ``act(obs) -> Action``, ``done``, ``views``, ``phase``).
+It sees only what the observation contract allows (:mod:`brickcraft.sim.interface`): the
+:class:`~brickcraft.sim.interface.StepContext` (the step's symbols, calibration, the rendered expected state) and
+each cycle's :class:`~brickcraft.sim.interface.Observation`, never the world. Per skill execution:
 
-* handover (``LearnedConfig.handover``): when the held brick is far from where the demonstrations start (above
-  its target; e.g. right after the pick at the feeder), a scripted min-jerk carry takes it there first and the
-  grounding below happens on the first frame after it.
-* ``reset``: render the expected state of the step from the nominal camera (``ReferenceRenderer``); for the
-  BrickCraft variant segment the first workspace frame and ECC-align the rendered structure onto it
-  (``align_reference`` -> the reference mask ``M_ref``), then start the mask tracker; for GI-DP keep the
-  rendered after-state as the goal image. A failed grounding raises ``perception.types.PerceptionError``
-  (the runner classifies the step as ``perception``).
-* ``act``: track the masks on the new workspace frame, build the situated manual (overlay ``dim`` or ``bbox``,
-  the same functions and parameters that made the training layer), push ``[manual, wrist, proprio]`` into the
-  two-step :class:`~brickcraft.skills.diffusion.ObservationHistory`, and when the action queue is empty draw a
-  chunk (``LearnedConfig.sampler``: horizon 16, the first ``action_horizon`` = 8 executed); the command of the
-  cycle then goes through the controller's ordered rules (:mod:`brickcraft.skills.controller`: velocity limit,
-  slow zone, press rules, release rules, termination), which also decide ``done`` and ``phase``.
+* ``reset``: the controller's rules start from the arm's last commanded yaw (``obs.commanded``); GI-DP keeps the
+  rendered after-state of the step (``ctx.expected``) as its goal image.
+* ``act``: the BrickCraft variant reads the situated manual that the loop's perception produced for this very
+  frame (``obs.manual``: one perception pass per frame; the policy has no segmenter, aligner or tracker of its
+  own), pushes ``[manual, wrist, proprio]`` into the two-step
+  :class:`~brickcraft.skills.diffusion.ObservationHistory`, and when the action queue is empty draws a chunk
+  (``LearnedConfig.sampler``: horizon 16, the first ``action_horizon`` = 8 executed); the command of the cycle then
+  goes through the controller's ordered rules (:mod:`brickcraft.skills.controller`: velocity limit, slow zone,
+  press rules, release rules, termination), which also decide ``done`` and ``phase``.
+
+What the loop does around it (:mod:`brickcraft.execution`): with ``handover: above`` the execution layer first
+carries the picked brick above its target (a PRIVILEGED setup, :mod:`brickcraft.execution.handover`); where no
+perception pipeline runs (single-step trials) it runs one with the settings of ``LearnedConfig.perception`` (the
+ones the training manuals were made with, :mod:`brickcraft.data.augment`).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
 import typing
 from collections import deque
 from dataclasses import dataclass, field
@@ -32,10 +35,17 @@ import numpy as np
 
 from brickcraft.perception.types import PerceptionError
 from brickcraft.paths import resolve_repo_path
-from brickcraft.sim.interface import Action
+from brickcraft.sim.interface import Action, Observation, StepContext
 from brickcraft.skills.controller import (RuleContext, RulesConfig, SignalsConfig, build_controller, checked_value,
                                           coerce_nested)
 from brickcraft.skills.proprio import ProprioView
+
+
+def default_manual_perception() -> dict[str, dict]:
+    """The perception phases that made the training manuals (``brickcraft.data.augment``'s defaults)."""
+    return {"segmentation": {"_stage_": "segmentation.color"}, "alignment": {"_stage_": "alignment.ecc"},
+            "tracking": {"_stage_": "tracking.reseg"}, "overlay": {"floor": 0.25, "ramp_px": 10.0}}
+
 
 @dataclass
 class SamplerConfig:
@@ -65,24 +75,22 @@ class SamplerConfig:
 
 @dataclass
 class LearnedConfig:
-    """Settings of the learned policy: checkpoint, perception, handover, sampler and controller rules.
+    """Settings of the learned policy: checkpoint, manual perception, handover, sampler and controller rules.
 
     Attributes:
         checkpoint: policy checkpoint (``.pt``), relative to the working directory or the repository root.
         preset: the policy config the recipe expects (``small``, ``resnet18``, ``gi_dp``, ``gi_dp_resnet18``);
             a checkpoint trained with another config is refused. ``""`` accepts whatever the file holds.
         overlay: situated-manual style ``dim`` | ``bbox`` (must match the layer the policy was trained on).
-        floor, ramp_px: ``dim`` overlay parameters; thickness: ``bbox`` line width.
-        segmenter: ``color`` (default: what augmentation used for the training manuals) or ``unet``.
-        fallback_segmenter: tried when grounding with ``segmenter`` fails (``unet``: the castle's grey bricks
-            defeat the colour segmenter); the one that grounded also tracks. ``""``: none.
-        segmenter_checkpoint: U-Net weights (default the held-brick fine-tuned ones; "" = ``unet_seg.pt``).
-        tracker: ``reseg`` or ``flow``.
-        min_align_score: grounding with a lower ECC score counts as failed (0 = trust ``Grounding.ok``).
-        handover: ``above``: when the held brick is farther than ``handover_min_m`` from the pose the
-            demonstrations start at (above the target, e.g. right after the pick at the feeder), first carry it
-            there with a scripted min-jerk move (the scripted expert's ``lift`` + ``above`` waypoints, from the
-            simulator pose as the pick skill uses it), then ground and run the learned policy. ``none``: never.
+        perception: the perception phases the execution layer runs for this policy where the loop has no
+            perception pipeline of its own (single-step trials, rollouts): option dicts (``_stage_`` + fields, as
+            in ``stages/<group>/``) for ``segmentation``, ``alignment``, ``tracking`` and ``overlay`` (its stage is
+            ``overlay.<overlay>``; give only its fields). The defaults are the ones augmentation made the training
+            manuals with. A recipe with perception nodes (``castle.yaml``) uses its own phases instead.
+        handover: ``above``: the execution layer first carries a held brick that is farther than
+            ``handover_min_m`` from the pose the demonstrations start at (above the target, e.g. right after the
+            pick at the feeder) there with a scripted min-jerk move -- a PRIVILEGED setup from simulator state
+            (:mod:`brickcraft.execution.handover`); ``none``: never.
         handover_min_m: distance below which no carry is made (single-step trials start there already).
         num_threads: torch intra-op threads for inference (0 = leave torch's default).
         seed: seeds the diffusion noise (same seed, same actions).
@@ -95,14 +103,7 @@ class LearnedConfig:
     checkpoint: str = ""
     preset: str = "small"
     overlay: str = "dim"
-    floor: float = 0.25
-    ramp_px: float = 10.0
-    thickness: int = 1
-    segmenter: str = "color"
-    fallback_segmenter: str = "unet"
-    segmenter_checkpoint: str = "brickcraft/perception/weights/unet_seg_held.pt"
-    tracker: str = "reseg"
-    min_align_score: float = 0.0
+    perception: dict = field(default_factory=default_manual_perception)
     handover: str = "above"
     handover_min_m: float = 0.03
     num_threads: int = 1
@@ -113,6 +114,27 @@ class LearnedConfig:
 
     def __post_init__(self) -> None:
         coerce_nested(self)  # YAML / Hydra hand the nested groups over as plain mappings
+        if self.handover not in ("above", "none"):
+            raise ValueError(f"learned policy: handover must be 'above' or 'none', got {self.handover!r}")
+        bad = [k for k in dict(self.perception) if k not in ("segmentation", "alignment", "tracking", "overlay")]
+        if bad:
+            raise ValueError(f"learned policy: perception has unknown group(s) {bad}; groups: segmentation, "
+                             "alignment, tracking, overlay")
+
+    def manual_perception(self) -> dict[str, dict]:
+        """The option dicts of :attr:`perception` with the overlay's stage set to ``overlay.<overlay>``.
+
+        Raises ValueError when ``perception.overlay`` names another overlay stage than :attr:`overlay`.
+        """
+        groups = {k: dict(v or {}) for k, v in dict(self.perception).items()}
+        style = self.overlay.removeprefix("overlay.")
+        ov = groups.get("overlay", {})
+        stage = str(ov.get("_stage_", f"overlay.{style}"))
+        if stage != f"overlay.{style}":
+            raise ValueError(f"learned policy: perception.overlay is {stage!r} but overlay={style!r} (the manual "
+                             "must be the style the policy was trained on)")
+        groups["overlay"] = {**ov, "_stage_": stage}
+        return groups
 
 
 def set_config_key(cfg: Any, key: str, value: Any) -> None:
@@ -160,22 +182,16 @@ def _deep_merge(base: dict, over: dict) -> dict:
     return out
 
 
-def _make_segmenter(cfg: LearnedConfig, name: str | None = None):
-    name = cfg.segmenter if name is None else name
-    if name == "color":
-        from brickcraft.perception.segmentation import segment_color
-
-        return segment_color
-    if name == "unet":
-        from brickcraft.perception.unet import UNetSegmenter
-
-        ckpt = str(resolve_repo_path(cfg.segmenter_checkpoint)) if cfg.segmenter_checkpoint else None
-        return UNetSegmenter(ckpt, threads=1)
-    raise ValueError(f"learned policy: unknown segmenter {name!r} (color, unet)")
+def tool_yaw_rad(quat_xyzw: np.ndarray) -> float:
+    """Tool yaw about world z from the end effector's orientation (the fingers close along the tool's y axis)."""
+    x, y, z, w = (float(v) for v in quat_xyzw)
+    # the rotation matrix's y column; at yaw 0 it is world -y
+    y_axis = (2 * (x * y - z * w), 1 - 2 * (x * x + z * z))
+    return math.atan2(y_axis[0], -y_axis[1])
 
 
 class LearnedPolicy:
-    """A trained diffusion policy driving the simulated arm (see the module docstring for the loop).
+    """A trained diffusion policy driving the arm through observations (see the module docstring for the loop).
 
     Args:
         policy: a ``DiffusionPolicy`` (e.g. from ``load_checkpoint``).
@@ -183,6 +199,8 @@ class LearnedPolicy:
     """
 
     views: tuple[str, ...] = ("workspace", "wrist")
+    #: under the observation contract: the execution layer gives it no privileged handle
+    privileged: bool = False
 
     def __init__(self, policy: Any, config: LearnedConfig | None = None) -> None:
         self.policy = policy
@@ -190,6 +208,7 @@ class LearnedPolicy:
         self.cfg.overlay = self.cfg.overlay.removeprefix("overlay.")
         if self.cfg.overlay not in ("dim", "bbox"):
             raise ValueError(f"learned policy: overlay must be 'dim' or 'bbox', got {self.cfg.overlay!r}")
+        self.cfg.manual_perception()  # a mismatched overlay is refused here, not in the first trial
         pc = policy.config
         self.variant: str = pc.variant
         execute = int(self.cfg.sampler.execute_steps)
@@ -197,13 +216,6 @@ class LearnedPolicy:
             raise ValueError(f"learned policy: sampler.execute_steps={execute} must be in "
                              f"[0, {pc.action_horizon}] (the checkpoint's action_horizon; 0 = all of it)")
         self.action_horizon: int = int(execute or pc.action_horizon)
-        self._segment = _make_segmenter(self.cfg) if self.variant == "brickcraft" else None
-        fb = self.cfg.fallback_segmenter
-        if fb and fb == self.cfg.segmenter:
-            raise ValueError(f"learned policy: fallback_segmenter {fb!r} is the segmenter itself")
-        self._fallback = (lambda rgb: self._load_fallback()(rgb)) if fb and self.variant == "brickcraft" else None
-        self._fallback_impl = None
-        self.fallback_groundings = 0
         from brickcraft.skills.diffusion import ObservationHistory
 
         self.history = ObservationHistory(pc.obs_horizon)
@@ -213,15 +225,9 @@ class LearnedPolicy:
         #: the ordered controller rules and their shared state (phase, release, done)
         self.controller = build_controller(self.cfg.rules, self.cfg.signals)
         self.chunks = 0
-        self.grounding = None
         self.reference = None
         self.manual: np.ndarray | None = None
-        self._tracker = None
-        self._first_masks = None
-        self._carry: deque = deque()
         self._step = None
-        self._grounded = False
-        self.handover_cycles = 0
 
     # -- protocol --------------------------------------------------------------------------------------------
     @property
@@ -230,12 +236,12 @@ class LearnedPolicy:
 
     @property
     def phase(self) -> str:
-        """``lift`` / ``above`` (handover carry), then the controller's ``approach`` ... ``retreat`` (or ``lost``)."""
+        """The controller's ``approach`` ... ``retreat`` (or ``lost``)."""
         return self.controller.state.phase
 
     @property
     def cycles(self) -> int:
-        """Learned cycles of the current skill execution (the handover carry not counted)."""
+        """Learned cycles of the current skill execution."""
         return self.controller.state.cycle
 
     @property
@@ -249,106 +255,65 @@ class LearnedPolicy:
         return self.controller.counts
 
     @property
-    def carrying(self) -> bool:
-        """True while scripted handover-carry actions remain (see ``LearnedConfig.handover``)."""
-        return bool(self._carry)
+    def handover(self) -> str:
+        """The setup the execution layer runs before this skill (``above`` / ``none``; see ``LearnedConfig``)."""
+        return self.cfg.handover
 
-    def reset(self, step: Any, world: Any) -> None:
-        """Ground the step: reference render, first-frame segmentation + ECC alignment (or the goal image).
+    @property
+    def handover_min_m(self) -> float:
+        """No handover carry when the held brick is already this close to where the demonstrations start."""
+        return float(self.cfg.handover_min_m)
 
-        With a handover carry pending, grounding is deferred to the first frame after the carry.
-        """
+    @property
+    def perception(self) -> dict[str, dict] | None:
+        """The perception phases (option dicts) the execution layer runs where the loop has none: the BrickCraft
+        variant reads their situated manual; GI-DP needs none (None)."""
+        return self.cfg.manual_perception() if self.variant == "brickcraft" else None
+
+    def reset(self, ctx: StepContext, obs: Observation) -> None:
+        """Start a skill execution for the step of ``ctx`` at observation ``obs``."""
+        step = ctx.step
         if step.tau is None:
             raise ValueError(f"learned policy: step {getattr(step, 'step_id', '?')} has no tau (first brick?)")
-        if self.cfg.handover not in ("above", "none"):
-            raise ValueError(f"learned policy: handover must be 'above' or 'none', got {self.cfg.handover!r}")
         self._queue.clear()
-        self.controller.reset(RuleContext(step), float(world.robot.ee_yaw()))
-        self.chunks, self.handover_cycles = 0, 0
-        self._step, self._first_masks, self._tracker, self._grounded = step, None, None, False
-        self.reference = self.grounding = None
-        self._carry = deque(self._handover_plan(step, world)) if self.cfg.handover == "above" else deque()
-        if self._carry:
-            self.controller.state.phase = "lift"
-            return  # grounding happens on the first frame after the carry
-        self._ground(np.asarray(world.render("workspace").rgb, dtype=np.uint8))
-
-    def _handover_plan(self, step: Any, world: Any) -> list:
-        from brickcraft.sim.trajectory import sample_min_jerk
-        from brickcraft.skills.scripted import ScriptedExpert
-
-        if world.held is None:
-            return []
-        expert = ScriptedExpert()
-        lift, above = expert.waypoints(step, world)[:2]
-        cur, _ = world.robot.ee_pose()
-        if float(np.linalg.norm(np.asarray(above.pos_m) - np.asarray(cur))) < self.cfg.handover_min_m:
-            return []
-        cur_yaw = world._last_target[1] if world._last_target is not None else world.robot.ee_yaw()
-        return sample_min_jerk(cur, cur_yaw, [lift, above], world.cfg.control_hz)
-
-    def _ground(self, ws: np.ndarray) -> None:
-        """Reference render + (BrickCraft) segmentation, ECC alignment and tracker start on frame ``ws``."""
-        from brickcraft.perception.render import ReferenceRenderer, RenderConfig
-
-        step = self._step
-        h, w = ws.shape[:2]
-        with ReferenceRenderer(RenderConfig(width=w, height=h)) as r:
-            self.reference = r.render_plan_step(step, alternatives=())  # no ranking check here
-        tau = np.asarray(step.tau.paper(), dtype=np.int64)
+        yaw = obs.commanded[1] if obs.commanded is not None else tool_yaw_rad(obs.proprio.ee_quat)
+        self.controller.reset(RuleContext(step), float(yaw))
+        self.chunks = 0
+        self._step = step
+        self.reference = None
+        self.manual = None
         if self.variant == "gi_dp":
+            ws = obs.frames.get("workspace")
+            if ws is None:
+                raise KeyError("learned policy: observation lacks the workspace view")
+            h, w = ws.rgb.shape[:2]
+            self.reference = ctx.expected(w, h)
             self.history.reset(goal_rgb=np.asarray(self.reference.rgb_after, dtype=np.uint8))
             self.history.tau = None
-            self._grounded = True
             return
-        from brickcraft.perception.alignment import align_reference
-        from brickcraft.perception.tracking import make_tracker
+        self.history.reset(tau=np.asarray(step.tau.paper(), dtype=np.int64))
 
-        segment = self._segment
-        for attempt in ((self._segment, self._fallback) if self._fallback is not None else (self._segment,)):
-            m0 = attempt(ws)
-            g = align_reference(self.reference.mask_str, self.reference.mask_ref, m0.structure,
-                                ignore=m0.gripper | m0.target)
-            segment = attempt
-            if g.ok and float(g.score) >= self.cfg.min_align_score:
-                break
-        self.grounding = g
-        if not g.ok or float(g.score) < self.cfg.min_align_score:
-            raise PerceptionError(f"learned policy: grounding of step {getattr(step, 'step_id', '?')} failed: "
-                                  f"{g.reason or 'no reason given'} (ECC score {float(g.score):.3f})")
-        if segment is not self._segment:
-            self.fallback_groundings += 1
-        self._tracker = make_tracker(self.cfg.tracker, segment)
-        self._first_masks = self._tracker.reset(ws, g.mask_ref, m0)
-        self.history.reset(tau=tau)
-        self._grounded = True
-
-    def act(self, obs: Any) -> Action:
+    def act(self, obs: Observation) -> Action:
         """One 10 Hz action from the current observation (predicts a new chunk when the queue is empty)."""
         if self.done:
             raise RuntimeError("learned policy: act() after done; call reset() for the next step")
-        state = self.controller.state
-        if self._carry:
-            p, y, g, name = self._carry.popleft()
-            state.phase = name
-            self.handover_cycles += 1
-            state.yaw_cmd = float(y)
-            return Action(np.asarray(p, dtype=float).copy(), float(y), float(g))
         proprio = np.asarray(obs.proprio.as_array(), dtype=np.float64)
         view = ProprioView(proprio)
-        stop = self.controller.preempt(view)  # e.g. the grasp-loss abort: no network call, no grounding
+        stop = self.controller.preempt(view)  # e.g. the grasp-loss abort: no network call
         if stop is not None:
             return stop
         frames = obs.frames
         missing = [v for v in self.views if v not in frames]
         if missing:
             raise KeyError(f"learned policy: observation lacks view(s) {missing}")
-        ws = np.asarray(frames["workspace"].rgb, dtype=np.uint8)
-        if not self._grounded:
-            self._ground(ws)
-            state.phase = "approach"
+        if self.variant == "gi_dp":
+            self.manual = np.asarray(frames["workspace"].rgb, dtype=np.uint8)
+        elif obs.manual is None:
+            raise PerceptionError(f"learned policy: no situated manual for step "
+                                  f"{getattr(self._step, 'step_id', '?')} (the loop runs no perception)")
+        else:
+            self.manual = np.asarray(obs.manual.rgb, dtype=np.uint8)
         wrist = np.asarray(frames["wrist"].rgb, dtype=np.uint8)
-        self.manual = self._workspace_input(ws)
         self.history.push(self.manual, wrist, proprio)
         if not self._queue:
             chunk = self._predict(self.history.observation())
@@ -371,28 +336,9 @@ class LearnedPolicy:
         chunks = self.policy.predict_action_samples(obs, max(k, 1), seed=self._next_seed(), noise_scale=scale)
         return np.median(np.asarray(chunks), axis=0)
 
-    def _load_fallback(self):
-        """The fallback segmenter, built on first use (most steps ground with the primary one)."""
-        if self._fallback_impl is None:
-            self._fallback_impl = _make_segmenter(self.cfg, self.cfg.fallback_segmenter)
-        return self._fallback_impl
-
     def _next_seed(self) -> int:
         self._calls += 1
         return self._rng_seed * 1_000_003 + self._calls
-
-    def _workspace_input(self, ws: np.ndarray) -> np.ndarray:
-        if self.variant == "gi_dp":
-            return ws
-        if self._first_masks is not None:  # the first observation is the frame grounded at reset
-            masks, self._first_masks = self._first_masks, None
-        else:
-            masks = self._tracker.update(ws)
-        from brickcraft.perception.overlay import overlay_bbox, overlay_dim
-
-        if self.cfg.overlay == "dim":
-            return overlay_dim(ws, masks, self.cfg.floor, self.cfg.ramp_px).rgb
-        return overlay_bbox(ws, masks, self.cfg.thickness).rgb
 
 
 def load_learned_policy(config: LearnedConfig, policy_overrides: dict | None = None) -> LearnedPolicy:

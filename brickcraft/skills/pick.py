@@ -6,6 +6,11 @@ Pre-condition: the brick is visible from the workspace camera (ray casts to its 
 (tilt within ``upright_tol_deg``: a top grasp of a brick lying on an edge or its side holds it skewed).
 Post-condition: a stable grasp — the brick is held, moved up with the gripper, upright in the hand, and the
 finger opening matches its width.
+
+PRIVILEGED: this is the pose pick, an oracle (the named oracle module of the observation contract). It reads
+simulator poses and ray casts and drives the world itself, so it takes the
+:class:`~brickcraft.sim.privileged.Privileged` handle (``pick(priv, ...)``); a run that picks this way reports
+``privileged: 1``. The helpers below take that handle's world.
 """
 
 from __future__ import annotations
@@ -16,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from brickcraft.sim.geometry import quat_yaw_rad
+from brickcraft.sim.privileged import Privileged
 from brickcraft.sim.trajectory import Waypoint, run_waypoints
 
 
@@ -145,9 +151,10 @@ def grasp_postcondition(world, brick_id: str, cfg: PickConfig, rest_z_m: float |
     return upright_condition(world, brick_id, cfg, where="hangs in the hand")
 
 
-def pick(world, brick_id: str, cfg: PickConfig | None = None, rng: np.random.Generator | None = None,
+def pick(priv: Privileged, brick_id: str, cfg: PickConfig | None = None, rng: np.random.Generator | None = None,
          check_visible: bool = True) -> PickResult:
-    """Pick a brick: approach, descend, close, lift; then check the post-condition."""
+    """Pick a brick: approach, descend, close, lift; then check the post-condition (``priv``: the handle)."""
+    world = priv.world
     cfg = cfg or PickConfig()
     rng = rng or np.random.default_rng(0)
     pre = pick_precondition(world, brick_id, cfg) if check_visible else Condition(True)
@@ -160,10 +167,11 @@ def pick(world, brick_id: str, cfg: PickConfig | None = None, rng: np.random.Gen
     rest_z = float(world.brick_pose(brick_id)[0][2])
     gy = grasp_yaw(yaw, bt.length, bt.width)
     ee_now, _ = world.robot.ee_pose()
+    last = world.control.last_target  # the arm's last command: keep its yaw on the way up
     safe_z = max(float(ee_now[2]), pos[2] + cfg.approach_height_m)
     grasp_p = pos + np.array([0.0, 0.0, cfg.grasp_z_offset_m])
     wps = [
-        Waypoint(np.array([ee_now[0], ee_now[1], safe_z]), world._last_target[1] if world._last_target else gy,
+        Waypoint(np.array([ee_now[0], ee_now[1], safe_z]), last[1] if last else gy,
                  0.0, cfg.speed_mps, name="up"),
         Waypoint(np.array([pos[0], pos[1], safe_z]), gy, 0.0, cfg.speed_mps, name="above"),
         Waypoint(grasp_p, gy, 0.0, cfg.descend_speed_mps, hold=1, name="descend"),

@@ -15,8 +15,13 @@ of the structure's top, so the perturbation never pushes the brick into a neighb
 (unperturbed) action, which is what a recorder should store. A policy trained on it sees off-target states
 during the descent and the expert's correction back, instead of only on-target states.
 
-Interface as a policy: ``reset(step, world)``, then ``act(obs) -> Action`` once per control cycle until
+Interface as a policy: ``reset(ctx, obs, privileged)``, then ``act(obs) -> Action`` once per control cycle until
 ``done``. ``views`` lists the camera views it needs (none).
+
+PRIVILEGED: the expert is a demonstrator, not a skill under the observation contract. It plans from ground truth
+(the reference's engaged pose, the trial's placement offset, the held brick's pose in the hand, the structure's
+height) through the :class:`~brickcraft.sim.privileged.Privileged` handle (``privileged = True``: the execution
+layer hands it over and the run reports ``privileged: 1``).
 """
 
 from __future__ import annotations
@@ -28,7 +33,8 @@ import numpy as np
 
 from brickcraft.bricks.model import Brick
 from brickcraft.sim.geometry import STUD_HEIGHT_M, brick_pose_m, quat_yaw_rad
-from brickcraft.sim.interface import Action
+from brickcraft.sim.interface import Action, Observation, StepContext
+from brickcraft.sim.privileged import Privileged
 from brickcraft.sim.trajectory import Waypoint, sample_min_jerk
 
 
@@ -61,24 +67,25 @@ class PolicyDone(RuntimeError):
     """Raised when ``act`` is called on a finished policy."""
 
 
-def target_brick(step, world) -> Brick:
+def target_brick(step, priv: Privileged) -> Brick:
     """The target's grid brick (design frame): tau applied to the reference's *engaged* pose, else its design pose."""
     tgt = step.tgt
     if step.ref is not None and step.tau is not None:
-        eng = world.engaged().get(step.ref.id)
+        eng = priv.engaged().get(step.ref.id)
         ref = step.ref.moved(eng[0], eng[1]) if eng is not None else step.ref
         pos, rot = step.tau.apply(ref)
         return tgt.moved(pos, rot)
     return tgt
 
 
-def hand_target_for(world, brick_centre_m: np.ndarray, brick_yaw: float, body: int) -> tuple[np.ndarray, float]:
-    """EE (position, yaw) that puts the held body at (centre, yaw), given its current offset in the hand."""
-    ee, _ = world.robot.ee_pose()
-    tool_yaw = world.robot.ee_yaw()
-    bpos, bq = world.p.getBasePositionAndOrientation(body, physicsClientId=world.cid)
+def hand_target_for(priv: Privileged, brick_centre_m: np.ndarray, brick_yaw: float,
+                    brick_id: str) -> tuple[np.ndarray, float]:
+    """EE (position, yaw) that puts the held brick at (centre, yaw), given its current offset in the hand."""
+    ee, _ = priv.ee_pose()
+    tool_yaw = priv.ee_yaw()
+    bpos, bq = priv.brick_pose(brick_id)
     by = quat_yaw_rad(bq)
-    bt = world.brick_of[body].type
+    bt = priv.brick_type(brick_id)
     period = math.pi / 2 if bt.length == bt.width else math.pi
     # choose the symmetric target yaw closest to the brick's current yaw
     d = (brick_yaw - by + period / 2) % period - period / 2
@@ -95,6 +102,8 @@ class ScriptedExpert:
     """The scripted assembly policy."""
 
     views: tuple[str, ...] = ()
+    #: the execution layer passes the privileged handle to ``reset`` (and reports the run privileged)
+    privileged: bool = True
 
     def __init__(self, config: ScriptedConfig | None = None, seed: int = 0) -> None:
         self.cfg = config or ScriptedConfig()
@@ -114,19 +123,17 @@ class ScriptedExpert:
     def done(self) -> bool:
         return self._i >= len(self._plan)
 
-    def waypoints(self, step, world) -> list[Waypoint]:
-        """Sparse waypoints for placing the held brick of ``step``."""
+    def waypoints(self, step, priv: Privileged, commanded: tuple[np.ndarray, float] | None) -> list[Waypoint]:
+        """Sparse waypoints for placing the held brick of ``step`` (``commanded``: the arm's last command)."""
         cfg, rng = self.cfg, self.rng
-        body = world.held
-        if body is None:
+        held = priv.held_brick()
+        if held is None:
             raise RuntimeError("scripted expert: no brick is held")
-        self.target = target_brick(step, world)
-        centre, quat = brick_pose_m(self.target, world.offset)
+        self.target = target_brick(step, priv)
+        centre, quat = brick_pose_m(self.target, priv.offset)
         yaw = quat_yaw_rad(quat)
-        ee_pos, seat_yaw = hand_target_for(world, centre, yaw, body)
-        top_z = world.p.getAABB(world.plate, physicsClientId=world.cid)[1][2]
-        for b, _ in world.interlock.engaged().items():
-            top_z = max(top_z, world.p.getAABB(b, physicsClientId=world.cid)[1][2])
+        ee_pos, seat_yaw = hand_target_for(priv, centre, yaw, held)
+        top_z = priv.structure_top_z()
         bt = self.target.type
         held_bottom_below_ee = float(ee_pos[2] - (centre[2] - bt.height_m / 2))
         safe_z = max(top_z + cfg.clearance_m + held_bottom_below_ee, float(ee_pos[2]) + cfg.clearance_m)
@@ -138,8 +145,8 @@ class ScriptedExpert:
         free_noise = np.r_[n(cfg.noise_xy_mm)[:2], n(cfg.noise_z_mm)[2]]
         yaw_noise = math.radians(rng.normal(0.0, cfg.noise_yaw_deg)) if cfg.noise_yaw_deg > 0 else 0.0
         align = np.r_[n(cfg.align_noise_mm)[:2], 0.0]
-        cur, _ = world.robot.ee_pose()
-        cur_yaw = world._last_target[1] if world._last_target is not None else world.robot.ee_yaw()
+        cur, _ = priv.ee_pose()
+        cur_yaw = commanded[1] if commanded is not None else priv.ee_yaw()
         aligned = ee_pos + align + np.array([0, 0, STUD_HEIGHT_M + cfg.align_height_m])
         touch = ee_pos + align + np.array([0, 0, STUD_HEIGHT_M + cfg.touch_height_m])
         press = ee_pos + align - np.array([0, 0, cfg.press_depth_m])
@@ -155,12 +162,12 @@ class ScriptedExpert:
             Waypoint(retreat, seat_yaw, 0.0, cfg.speed_mps, name="retreat"),
         ]
 
-    def reset(self, step, world) -> None:
-        """Plan the motion for ``step`` from the world's current state."""
-        wps = self.waypoints(step, world)
-        cur, _ = world.robot.ee_pose()
-        cur_yaw = world._last_target[1] if world._last_target is not None else world.robot.ee_yaw()
-        self._plan = sample_min_jerk(cur, cur_yaw, wps, world.cfg.control_hz)
+    def reset(self, ctx: StepContext, obs: Observation, privileged: Privileged) -> None:
+        """Plan the motion for the step of ``ctx`` from the ground truth now (``privileged``)."""
+        wps = self.waypoints(ctx.step, privileged, obs.commanded)
+        cur, _ = privileged.ee_pose()
+        cur_yaw = obs.commanded[1] if obs.commanded is not None else privileged.ee_yaw()
+        self._plan = sample_min_jerk(cur, cur_yaw, wps, ctx.calibration.control_hz)
         self._i = 0
         self._z_floor: float | None = None
         self._dart = np.zeros(2)

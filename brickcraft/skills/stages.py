@@ -27,7 +27,8 @@ class PickPoseStage(Stage):
 
 @register("policy.scripted")
 class ScriptedPolicyStage(Stage):
-    """The scripted assembly expert as a policy object (``reset(step, world)``, ``act(obs)``, ``done``)."""
+    """The scripted assembly expert as a policy object (``reset(ctx, obs, privileged)``, ``act(obs)``, ``done``;
+    a privileged demonstrator)."""
 
     version = "1"
     outputs = {"policy": ScriptedExpert}
@@ -50,7 +51,7 @@ from brickcraft.skills.learned import LearnedConfig, LearnedPolicy, load_learned
 class LearnedStageConfig(LearnedConfig):
     """``LearnedConfig`` plus ``policy``: nested overrides of the preset the checkpoint must match.
 
-    Recipe keys: the flat perception / handover keys, ``sampler.<key>``, ``signals.<key>`` and
+    Recipe keys: the handover keys, ``perception.<group>``, ``sampler.<key>``, ``signals.<key>`` and
     ``rules.<rule>.<key>`` (stages/policy/diffusion.yaml lists them all).
     """
 
@@ -77,7 +78,7 @@ class DiffusionPolicyStage(Stage):
     outputs = {"policy": LearnedPolicy}
     cacheable = False
     Config = LearnedStageConfig
-    input_files = {"checkpoint": "file", "segmenter_checkpoint": "file"}
+    input_files = {"checkpoint": "file"}
 
     @classmethod
     def resolve_input(cls, key: str, value: str) -> Path:

@@ -6,15 +6,15 @@ checkpoint: brickcraft/skills/weights/policy_small_dim.pt  # committed (docs/lea
 preset: small         # config the checkpoint must match (small | resnet18; "" = accept any)
 policy: {}            # nested overrides of the preset (must match the checkpoint too)
 overlay: dim          # situated manual: dim | bbox (must match the training layer)
-floor: 0.25           # dim overlay: brightness outside the masks
-ramp_px: 10.0         # dim overlay: ramp from the mask boundary
-thickness: 1          # bbox overlay: line width
-segmenter: color      # first-frame segmentation: color (as augmentation) | unet
-fallback_segmenter: unet  # tried when grounding fails (grey bricks defeat color); "" = none
-segmenter_checkpoint: brickcraft/perception/weights/unet_seg_held.pt
-tracker: reseg        # reseg | flow
-min_align_score: 0.0  # ECC grounding below this counts as a perception failure
-handover: above       # carry the picked brick above its target first (where demos start) | none
+# The policy reads the situated manual of the loop's perception (one pass per frame, obs.manual). Where the loop
+# has no perception nodes (single-step trials, training rollouts) the execution layer runs these phases, the ones
+# augmentation made the training manuals with (option dicts as in stages/<group>/; castle.yaml uses its own).
+perception:
+  segmentation: {_stage_: segmentation.color}
+  alignment: {_stage_: alignment.ecc}
+  tracking: {_stage_: tracking.reseg}
+  overlay: {floor: 0.25, ramp_px: 10.0}  # fields of overlay.<overlay> (bbox: {thickness: 1})
+handover: above       # PRIVILEGED setup by the execution layer: carry the picked brick above its target | none
 handover_min_m: 0.03  # no carry when already this close
 num_threads: 1
 seed: 0

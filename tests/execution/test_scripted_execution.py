@@ -36,6 +36,9 @@ def test_short_pyramid_execution_completes(pyramid_plan):
         assert ep.bricks_placed == ep.bricks_total == 6
         assert set(world.engaged()) == set(pyramid_plan.structure.ids)
         assert sum(ep.failures.values()) == 0
+        # the pose pick and the scripted demonstrator are privileged: the run says so
+        assert ep.privileged == 1 and ep.metrics()["privileged"] == 1
+        assert set(ep.privileged_parts) == {"pick.pose", "policy.ScriptedExpert"}
     finally:
         world.close()
 
@@ -65,8 +68,10 @@ class _Spy:
     done = property(lambda self: self.policy.done)
     phase = property(lambda self: self.policy.phase)
 
-    def reset(self, step, world):
-        self.policy.reset(step, world)
+    privileged = True  # the scripted expert inside takes the privileged handle
+
+    def reset(self, ctx, obs, privileged):
+        self.policy.reset(ctx, obs, privileged)
 
     def act(self, obs):
         a = self.policy.act(obs)

@@ -13,7 +13,8 @@ import pytest
 from brickcraft.bricks.io import load_design
 from brickcraft.execution.episode import execute_plan
 from brickcraft.execution.step import ExecConfig, run_step
-from brickcraft.perception.pipeline import PerceptionPipeline, oracle_config, perception_config
+from brickcraft.perception.pipeline import PerceptionPipeline
+from brickcraft.perception.stages import oracle_config, perception_config
 from brickcraft.reasoning.planner import plan_assembly
 from brickcraft.sim.record import EpisodeRecorder
 from brickcraft.sim.build import build_world
@@ -67,12 +68,15 @@ class WrongFirstAttempt:
         self.shift = shift
         self.runs = 0
         self.views = ()
+        self.privileged = True  # wraps the scripted expert: it takes the privileged handle
 
-    def reset(self, step, world) -> None:
+    def reset(self, ctx, obs, privileged) -> None:
         if self.runs == 0:
+            step = ctx.step
             step = dataclasses.replace(step, tau=dataclasses.replace(step.tau, dx=step.tau.dx + self.shift))
+            ctx = dataclasses.replace(ctx, step=step)
         self.runs += 1
-        self.inner.reset(step, world)
+        self.inner.reset(ctx, obs, privileged)
 
     def act(self, obs):
         return self.inner.act(obs)
@@ -90,12 +94,14 @@ def test_config_from_option_dicts_checks_names_and_keys():
     cfg = perception_config({"_stage_": "segmentation.color", "min_area_px": 4}, {"_stage_": "alignment.ecc"},
                             {"_stage_": "tracking.flow", "reseed_every": 3}, {"_stage_": "overlay.bbox"},
                             {"_stage_": "verification.visual", "post_iou": 0.8})
-    assert (cfg.segmentation, cfg.tracking, cfg.overlay) == ("color", "flow", "bbox")
-    assert cfg.segmentation_opts.min_area_px == 4 and cfg.tracking_opts.reseed_every == 3
-    assert cfg.verification_opts.post_iou == 0.8
-    with pytest.raises(ValueError, match="unknown key.*'post_io'.*post_iou"):
+    assert [cfg.stage(g) for g in ("segmentation", "tracking", "overlay")] == \
+        ["segmentation.color", "tracking.flow", "overlay.bbox"]
+    ph = cfg.phases
+    assert ph["segmentation"].config.min_area_px == 4 and ph["tracking"].config.reseed_every == 3
+    assert ph["verification"].config.post_iou == 0.8 and not cfg.privileged and oracle_config().privileged
+    with pytest.raises(ValueError, match="'post_io' of verification.visual: unknown config key.*post_iou"):
         perception_config(verification={"_stage_": "verification.visual", "post_io": 0.8})
-    with pytest.raises(ValueError, match="unknown option 'tracking.sam3'"):
+    with pytest.raises(ValueError, match="unknown stage 'tracking.sam3'.*tracking.flow"):
         perception_config(tracking={"_stage_": "tracking.sam3"})
     with pytest.raises(ValueError, match="post_rank_score must be one of corr, iou"):
         perception_config(verification={"_stage_": "verification.visual", "post_rank_score": "l2"})
@@ -105,7 +111,7 @@ def test_recipe_validation_catches_unknown_perception_keys():
     from brickcraft.engine.recipe import load_recipe
 
     load_recipe(ROOT / "recipes" / "castle.yaml", ["segmentation=oracle", "tracking=oracle"])  # valid
-    with pytest.raises(Exception, match="perception.*unknown key.*ramp"):
+    with pytest.raises(Exception, match="perception: config.overlay.ramp: .*unknown config key.*ramp_px"):
         load_recipe(ROOT / "recipes" / "castle.yaml", ["+overlay.ramp=3"])
 
 
@@ -133,7 +139,7 @@ def test_wrong_placement_rejected_by_visual_postcondition_and_retried(pyramid_pl
     world = _world(pyramid_plan, 3)
     try:
         world.add_brick(pyramid_plan.steps[0].tgt, locked=True)
-        with PerceptionPipeline(sheets_dir=tmp_path / "sheets") as pp:
+        with PerceptionPipeline(perception_config(), sheets_dir=tmp_path / "sheets") as pp:
             rec = FakeRecorder()
             er = EpisodeRecorder(rec, image_every=4, perception=pp)
             r = run_step(world, step, WrongFirstAttempt(3), ExecConfig(), np.random.default_rng(3),
@@ -153,7 +159,7 @@ def test_grounding_failure_is_a_perception_failure_not_a_crash(pyramid_plan):
     step = pyramid_plan.steps[1]
     world = _world(pyramid_plan, 0)  # the reference brick b1 was never placed: nothing to ground on
     try:
-        with PerceptionPipeline() as pp:
+        with PerceptionPipeline(perception_config()) as pp:
             r = run_step(world, step, ScriptedExpert(ScriptedConfig(), 0), ExecConfig(retries=1),
                          np.random.default_rng(0), perception=pp)
             assert pp.stats["groundings"] == 2 and pp.stats["grounded"] == 0

@@ -5,6 +5,7 @@ import numpy as np
 from brickcraft.bricks.library import DUPLO_PITCH_M
 from brickcraft.bricks.model import Brick
 from brickcraft.execution.trial import hold_in_hand
+from brickcraft.sim.privileged import Privileged
 from brickcraft.sim.world import Action, World
 
 
@@ -15,7 +16,7 @@ def _press_on_studs(max_push_n: float) -> tuple[float, float]:
     """
     w = World()
     try:
-        hold_in_hand(w, Brick.make("t", "duplo_2x2", (6, 6, 0)), height_m=0.006)
+        hold_in_hand(Privileged(w), Brick.make("t", "duplo_2x2", (6, 6, 0)), height_m=0.006)
         w.settle(2)
         start, yaw = w._last_target
         start = np.asarray(start) + np.array([DUPLO_PITCH_M / 2, 0.0, 0.0])
@@ -37,6 +38,6 @@ def test_guarded_move_bounds_the_push_and_stops_higher():
 
 
 def test_support_force_is_zero_in_free_air(world):
-    hold_in_hand(world, Brick.make("t", "duplo_2x2", (6, 6, 0)), height_m=0.05)
+    hold_in_hand(Privileged(world), Brick.make("t", "duplo_2x2", (6, 6, 0)), height_m=0.05)
     world.settle(2)
     assert world.support_force_n() < 1e-6

@@ -3,13 +3,14 @@ import pytest
 
 from brickcraft.bricks.model import Brick
 from brickcraft.execution.trial import hold_in_hand
+from brickcraft.sim.privileged import Privileged
 from brickcraft.sim.geometry import STUD_HEIGHT_M, brick_pose_m
 from brickcraft.sim.trajectory import Waypoint, run_waypoints
 
 
 def press(world, brick, dx_m):
     """Hold ``brick`` above its grid pose shifted by dx, lower it onto the studs and press."""
-    hold_in_hand(world, brick)
+    hold_in_hand(Privileged(world), brick)
     centre, _ = brick_pose_m(brick, world.offset)
     ee = world.robot.ee_pose()[0]
     off = ee - world.brick_pose(brick.id)[0]

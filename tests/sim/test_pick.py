@@ -3,12 +3,13 @@ from dataclasses import replace
 
 from brickcraft.bricks.model import Brick
 from brickcraft.sim.world import World, WorldConfig
+from brickcraft.sim.privileged import Privileged
 from brickcraft.skills.pick import PickConfig, pick
 
 
 def test_pick_from_the_feeder_holds_the_brick_at_its_width(world):
     world.spawn_at_feeder(Brick.make("t", "duplo_2x4", (0, 0, 0)))
-    res = pick(world, "t", PickConfig(), np.random.default_rng(0))
+    res = pick(Privileged(world), "t", PickConfig(), np.random.default_rng(0))
     assert res.ok, res.reason
     assert world.held == world.bodies["t"]
     assert abs(res.opening_m - 0.032) < 0.004
@@ -23,7 +24,7 @@ def test_pick_postcondition_catches_a_dropped_brick():
     w = World(replace(WorldConfig(), grasp_force_n=0.02))
     try:
         w.spawn_at_feeder(Brick.make("t", "duplo_2x2", (0, 0, 0)))
-        res = pick(w, "t", PickConfig(), np.random.default_rng(0))
+        res = pick(Privileged(w), "t", PickConfig(), np.random.default_rng(0))
         assert not res.ok
         assert "not held" in res.reason or "lift" in res.reason
         assert w.held is None
@@ -33,7 +34,7 @@ def test_pick_postcondition_catches_a_dropped_brick():
 
 def test_pick_precondition_rejects_an_unreachable_brick(world):
     world.add_brick(Brick.make("far", "duplo_2x2", (0, 0, 0)), locked=False, pos_m=[1.2, 0.0, 0.01])
-    res = pick(world, "far")
+    res = pick(Privileged(world), "far")
     assert not res.ok and "reach" in res.reason
 
 
@@ -41,7 +42,7 @@ def test_lifting_a_locked_brick_pulls_it_off_against_the_clutch(world):
     # grasp force (40 N) exceeds the 2x2's clutch (16 N): a pick of a clicked-in brick frees it
     world.add_brick(Brick.make("base", "duplo_2x4", (0, 0, 0)))
     world.add_brick(Brick.make("top", "duplo_2x2", (0, 0, 1)))
-    res = pick(world, "top", PickConfig(), np.random.default_rng(0))
+    res = pick(Privileged(world), "top", PickConfig(), np.random.default_rng(0))
     assert res.ok, res.reason
     assert "top" not in world.engaged() and world.engaged().get("base") == ((0, 0, 0), 0)
     assert any(e.kind == "break" for e in world.interlock.events)
@@ -52,6 +53,6 @@ def test_pick_refuses_a_brick_that_is_not_upright(world):
     side = world.p.getQuaternionFromEuler([np.pi, 0.0, 0.0])
     world.add_brick(Brick.make("t", "duplo_2x2", (0, 0, 0)), locked=False, pos_m=[0.5, 0.2, 0.03], quat_xyzw=side)
     world.settle(5)
-    res = pick(world, "t", PickConfig(), np.random.default_rng(0))
+    res = pick(Privileged(world), "t", PickConfig(), np.random.default_rng(0))
     assert not res.ok and "not upright" in res.reason and res.cycles == 0  # refused before any motion
     assert world.held is None

@@ -15,6 +15,8 @@ from controller_helpers import proprio as make_proprio
 from brickcraft.data.stages import TrainDiffusionStage
 from brickcraft.data.store import EpisodeStore
 from brickcraft.engine.context import make_context
+from brickcraft.execution.context import observe, step_context
+from brickcraft.execution.trial import trial_perception
 from brickcraft.perception.types import PerceptionError
 from brickcraft.sim.world import Action
 from brickcraft.skills.diffusion import CheckpointConfigMismatch, DiffusionPolicy, read_checkpoint
@@ -102,6 +104,7 @@ def _trial_world():
     from brickcraft.execution.cases import seen_cases
     from brickcraft.execution.trial import hold_in_hand
     from brickcraft.sim.build import build_world
+    from brickcraft.sim.privileged import Privileged
     from brickcraft.sim.trial import make_trial
 
     case, _ = seen_cases("designs/eval", ["stack"])[0]
@@ -110,7 +113,7 @@ def _trial_world():
     world = build_world(make_trial(step.after, 7, job.trial), job.world)
     for b in step.before:
         world.add_brick(b, locked=True)
-    hold_in_hand(world, step.tgt)
+    hold_in_hand(Privileged(world), step.tgt)
     world.settle(1)
     return world, step
 
@@ -127,12 +130,18 @@ def test_adapter_runs_closed_loop_until_the_cycle_limit(tmp_path):
         path = pol.save_checkpoint(tmp_path / "untrained.pt", {"overlay": "dim"})
         learned = load_learned_policy(LearnedConfig(checkpoint=str(path), rules={"termination": {"max_cycles": 10}}),
                                       TINY)
-        learned.reset(step, world)
-        assert learned.grounding is not None and learned.grounding.ok
+        # the loop's one perception pass (as a single-step trial runs it) feeds the policy its manual
+        pp = trial_perception(learned)
+        assert pp is not None and pp.cfg.stage("segmentation") == "segmentation.color"
+        ctx = step_context(world, step)
+        obs = observe(world, learned.views)
+        obs.manual = pp.before_skill(ctx, obs, check=False).manual
+        assert pp.current.grounding.ok
+        learned.reset(ctx, obs)
         cycles = 0
         while not learned.done:
-            obs = world.observe(learned.views)
             a = learned.act(obs)
+            assert learned.manual is obs.manual.rgb or np.array_equal(learned.manual, obs.manual.rgb)
             assert isinstance(a, Action) and a.pos_m.shape == (3,) and np.all(np.isfinite(a.pos_m))
             assert isinstance(a.yaw_rad, float) and a.gripper == pytest.approx(1.0, abs=1e-5)
             # each chunk stays within 5 mm of the pose it was predicted from: 2 chunks in 10 cycles
@@ -141,13 +150,45 @@ def test_adapter_runs_closed_loop_until_the_cycle_limit(tmp_path):
             assert learned.phase in ("approach", "press")
             world.step(a)
             cycles += 1
+            obs = observe(world, learned.views)
+            obs.manual = pp.on_cycle(obs, a)
             assert cycles <= 10
-        assert learned.handover_cycles == 0  # the trial starts where the demonstrations do: no carry
         assert cycles == 10 and learned.chunks == 2  # 8 actions per chunk, then a second chunk
+        assert pp.stats["frames"] == 10  # one perception pass per frame, none inside the policy
         with pytest.raises(RuntimeError, match="after done"):
-            learned.act(world.observe(learned.views))
+            learned.act(obs)
+        pp.close()
     finally:
         world.close()
+
+
+def test_the_policy_reads_the_loops_manual_and_has_no_perception_of_its_own(tmp_path):
+    pol = DiffusionPolicy(expected_policy_config("small", TINY))
+    learned = LearnedPolicy(pol, LearnedConfig())
+    assert not any(hasattr(learned, a) for a in ("_segment", "_fallback", "_tracker", "grounding"))
+    assert learned.perception["overlay"] == {"_stage_": "overlay.dim", "floor": 0.25, "ramp_px": 10.0}
+    assert learned.privileged is False and learned.handover == "above"
+    learned.history.reset(tau=np.zeros(6, np.int64))
+    from controller_helpers import context
+
+    learned.controller.reset(context(), yaw_rad=0.0)
+    obs = _FakeObs(0.3)
+    obs.manual = None  # a loop without perception
+    with pytest.raises(PerceptionError, match="no situated manual"):
+        learned.act(obs)
+    with pytest.raises(ValueError, match="perception.overlay is 'overlay.bbox' but overlay='dim'"):
+        LearnedPolicy(pol, LearnedConfig(perception={"overlay": {"_stage_": "overlay.bbox"}}))
+    with pytest.raises(ValueError, match="unknown group"):
+        LearnedConfig(perception={"segmenter": {}})
+
+
+def test_augmentation_makes_manuals_with_the_policys_perception_phases():
+    """The training manuals and the single-step trials' manuals come from the same phases and parameters."""
+    from brickcraft.data.augment import AugmentSettings
+
+    assert AugmentSettings().phases() == LearnedConfig().manual_perception()
+    bbox = AugmentSettings(overlay="bbox", thickness=2).phases()["overlay"]
+    assert bbox == LearnedConfig(overlay="bbox", perception={"overlay": {"thickness": 2}}).manual_perception()["overlay"]
 
 
 class _FakeObs:
@@ -182,7 +223,6 @@ def _started(lp: LearnedPolicy) -> LearnedPolicy:
 
     lp.history.reset(goal_rgb=np.zeros((IMG, IMG, 3), np.uint8))
     lp.controller.reset(context(), yaw_rad=0.0)
-    lp._grounded = True
     return lp
 
 
@@ -221,42 +261,37 @@ def test_act_applies_the_default_rules_to_the_network_command():
     assert lp.phase == "approach" and not lp.done
 
 
-def test_handover_carries_the_picked_brick_above_the_target_then_grounds(tmp_path):
-    """Long-horizon start: after the pick (above the feeder) the adapter first carries the brick to where the
-    demonstrations start, then grounds the step on that frame and runs the network."""
+def test_handover_carries_the_picked_brick_above_the_target_privileged():
+    """Long-horizon start: after the pick (above the feeder) the execution layer's privileged handover carries the
+    brick to where the demonstrations start; the run's privilege log records it."""
     from brickcraft.bricks.io import load_design
+    from brickcraft.execution.handover import run_handover
     from brickcraft.reasoning.planner import plan_assembly
     from brickcraft.sim.build import build_world
+    from brickcraft.sim.privileged import PrivilegeLog
     from brickcraft.sim.trial import TrialConfig, make_trial
     from brickcraft.sim.world import WorldConfig
     from brickcraft.skills.pick import PickConfig, pick
+    from brickcraft.skills.scripted import ScriptedExpert
 
     plan = plan_assembly(load_design("designs/pyramid.yaml"))
-    # no distractors: this checks the carry + deferred grounding, not segmentation robustness
     world = build_world(make_trial(plan.structure, 3, TrialConfig(distractors=(0, 0))), WorldConfig())
     try:
         world.add_brick(plan.steps[0].tgt, locked=True)
         step = plan.steps[1]
         world.spawn_at_feeder(step.tgt)
-        assert pick(world, step.tgt.id, PickConfig(), np.random.default_rng(0)).ok
+        log = PrivilegeLog(world)
+        assert pick(log.handle("pick.pose"), step.tgt.id, PickConfig(), np.random.default_rng(0)).ok
         ee0, _ = world.robot.ee_pose()
-        pol = DiffusionPolicy(expected_policy_config("small", TINY))
-        a = np.c_[np.zeros((30, 3)), np.zeros(30), np.ones(30)]  # relative frame: stay where it is
-        pol.fit_normalizers(a, np.c_[np.tile(ee0, (30, 1)), np.tile([1, 0, 0, 0], (30, 1)), np.zeros((30, 4))])
-        learned = LearnedPolicy(pol, LearnedConfig(rules={"termination": {"max_cycles": 2}}))
-        learned.reset(step, world)
-        assert learned.phase == "lift" and learned.grounding is None  # grounding waits for the carry
-        assert learned.carrying
-        while learned.carrying:
-            world.step(learned.act(world.observe(learned.views)))
-            assert learned.handover_cycles < 200 and learned.phase in ("lift", "above")
-        from brickcraft.skills.scripted import ScriptedExpert
-
-        above = ScriptedExpert().waypoints(step, world)[1].pos_m
+        ctx = step_context(world, step)
+        seen = []
+        h = run_handover(log.handle("execution.handover"), ctx, 0.03, on_cycle=lambda *a: seen.append(a[3]))
+        assert 0 < h.cycles < 200 and not h.lost and len(seen) == h.cycles
+        above = ScriptedExpert().waypoints(step, log.handle("test"), None)[1].pos_m
         ee1, _ = world.robot.ee_pose()
         assert np.linalg.norm(ee1 - above) < 0.02 < np.linalg.norm(ee0 - above)
-        learned.act(world.observe(learned.views))  # first learned cycle: grounds on this frame, one chunk
-        assert learned.grounding is not None and learned.grounding.ok and learned.chunks == 1
+        assert run_handover(log.handle("execution.handover"), ctx, 0.03).cycles == 0  # already there: no carry
+        assert log.privileged == 1 and {"pick.pose", "execution.handover"} <= log.used
     finally:
         world.close()
 
@@ -286,31 +321,6 @@ def test_grasp_loss_in_act_ends_the_skill_before_the_network_runs():
     assert a.gripper == 0.0 and a.yaw_rad == pytest.approx(0.7) and np.allclose(a.pos_m, [0.3, 0.0, 0.1])
     off = _started(LearnedPolicy(_ScriptedNet([]), LearnedConfig(rules={"grasp_loss": {"enabled": False}})))
     assert "grasp_loss" not in off.controller.names and off.controller.preempt(make_proprio(opening=0.0)) is None
-
-
-def test_grounding_falls_back_to_the_second_segmenter():
-    from brickcraft.perception.segmentation import segment_color
-    from brickcraft.perception.types import EntityMasks
-
-    pol = DiffusionPolicy(expected_policy_config("small", TINY))
-    with pytest.raises(ValueError, match="fallback_segmenter"):
-        LearnedPolicy(pol, LearnedConfig(segmenter="color", fallback_segmenter="color"))
-    world, step = _trial_world()
-    try:
-        learned = LearnedPolicy(pol, LearnedConfig(fallback_segmenter="color", segmenter="unet"))
-
-        def blind(rgb):  # a first segmenter that sees no structure: its grounding fails
-            m = segment_color(rgb)
-            return EntityMasks(np.zeros_like(m.structure), m.gripper, m.target)
-
-        learned._segment, learned._fallback = blind, segment_color
-        learned.reset(step, world)
-        assert learned.grounding.ok and learned.fallback_groundings == 1
-        learned._fallback = None
-        with pytest.raises(PerceptionError):
-            learned.reset(step, world)
-    finally:
-        world.close()
 
 
 def test_castle_recipe_defaults_to_the_committed_learned_policy():
