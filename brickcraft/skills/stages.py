@@ -145,3 +145,41 @@ class BenchPolicyStage(Stage):
                 log.info("%s samples=%d: %.1f ms/chunk median (p90 %.1f, CPU %.1f), %d thread(s)", path.name,
                          r["samples"], r["infer_ms_median"], r["infer_ms_p90"], r["infer_cpu_ms_median"], r["threads"])
         return {"results": rows}
+
+
+# -- issue #15 controls: the null policy (the learned policy's loop with the network replaced by a descent) ----------
+from brickcraft.skills.null_policy import NullConfig, NullPolicy  # noqa: E402
+
+
+@register("policy.null")
+class NullPolicyStage(Stage):
+    """The ``policy=null`` control: straight down from the start under the learned policy's controller rules."""
+
+    version = "1"
+    outputs = {"policy": NullPolicy}
+    cacheable = False
+    seeded = False
+    Config = NullConfig
+
+    def run(self, ctx):
+        c = self.config
+        return {"policy": NullPolicy(NullConfig(**{f.name: getattr(c, f.name) for f in _dc.fields(NullConfig)}))}
+
+
+# -- issue #15 controls: the servo baseline (target from pixels, then the scripted expert's waypoints) ---------------
+from brickcraft.skills.servo import ServoConfig, ServoPolicy  # noqa: E402
+
+
+@register("policy.servo")
+class ServoPolicyStage(Stage):
+    """The ``policy=servo`` baseline: the target pose from M_ref, depth, calibration and tau; scripted waypoints."""
+
+    version = "1"
+    outputs = {"policy": ServoPolicy}
+    cacheable = False
+    seeded = False
+    Config = ServoConfig
+
+    def run(self, ctx):
+        c = self.config
+        return {"policy": ServoPolicy(ServoConfig(**{f.name: getattr(c, f.name) for f in _dc.fields(ServoConfig)}))}
