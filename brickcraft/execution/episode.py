@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
-from typing import Callable
+from typing import Any, Callable
 
 import numpy as np
 
 from brickcraft.execution.failures import correct_count, design_poses, failure_counts, is_square
-from brickcraft.execution.step import ExecConfig, StepResult, run_step
+from brickcraft.execution.step import ExecConfig, StepResult, StepRun, run_step_run, start_step
 from brickcraft.sim.privileged import PrivilegeLog
 
 
@@ -40,14 +40,38 @@ class EpisodeResult:
         return out
 
 
-def execute_plan(world, plan, policy, cfg: ExecConfig | None = None, seed: int = 0,
-                 on_cycle: Callable | None = None, on_step: Callable | None = None,
-                 perception=None) -> EpisodeResult:
-    """Execute a plan: the first brick placed by hand, then pick -> assembly skill -> check -> next.
+@dataclass
+class EpisodeRun:
+    """The live state of an episode (a handle on the world: never cached or copied).
 
-    Completion rate = the largest count of bricks engaged at their designed pose at any step boundary / total.
-    The result's ``privileged`` says whether any privileged part ran (:class:`PrivilegeLog`).
+    ``index`` is the next plan step to run; ``done`` is set when every step ran or a failed step stops the
+    episode (``cfg.stop_on_failure``).
     """
+
+    world: Any
+    plan: Any
+    policy: Any
+    cfg: ExecConfig
+    seed: int
+    log: PrivilegeLog
+    rng: np.random.Generator
+    t0: float
+    design: Any
+    squares: list
+    results: list[StepResult]
+    best: int
+    on_cycle: Callable | None = None
+    on_step: Callable | None = None
+    perception: Any = None
+    index: int = 1
+    done: bool = False
+    step: StepRun | None = None
+
+
+def start_episode(world, plan, policy, cfg: ExecConfig | None = None, seed: int = 0,
+                  on_cycle: Callable | None = None, on_step: Callable | None = None,
+                  perception=None) -> EpisodeRun:
+    """The episode before its second plan step: the first brick placed by hand (arguments as :func:`execute_plan`)."""
     cfg = cfg or ExecConfig()
     log = PrivilegeLog(world)
     rng = np.random.default_rng(seed)
@@ -59,17 +83,51 @@ def execute_plan(world, plan, policy, cfg: ExecConfig | None = None, seed: int =
         world.add_brick(first.tgt, locked=True)
     results = [StepResult(first.step_id, first.tgt.id, True, None, 1, 0, 0)]
     best = correct_count(world.engaged(), design, squares)
-    for step in plan.steps[1:]:
-        r = run_step(world, step, policy, cfg, rng, on_cycle, perception=perception, privilege=log)
-        results.append(r)
-        best = max(best, correct_count(world.engaged(), design, squares))
-        if on_step is not None:
-            on_step(world, step, r)
-        if not r.success and cfg.stop_on_failure:
-            break
-    total = len(plan.structure)
+    return EpisodeRun(world, plan, policy, cfg, int(seed), log, rng, t0, design, squares, results, best, on_cycle,
+                      on_step, perception, 1, len(plan.steps) <= 1)
+
+
+def begin_step(ep: EpisodeRun) -> StepRun:
+    """The state of the episode's next plan step, before its first attempt."""
+    ep.step = start_step(ep.world, ep.plan.steps[ep.index], ep.policy, ep.cfg, ep.rng, ep.on_cycle,
+                         perception=ep.perception, privilege=ep.log)
+    return ep.step
+
+
+def end_step(ep: EpisodeRun, r: StepResult) -> bool:
+    """Record the finished step (best count so far, ``on_step`` hook); True when the episode is over."""
+    ep.results.append(r)
+    ep.best = max(ep.best, correct_count(ep.world.engaged(), ep.design, ep.squares))
+    if ep.on_step is not None:
+        ep.on_step(ep.world, ep.plan.steps[ep.index], r)
+    ep.index += 1
+    ep.step = None
+    ep.done = ep.index >= len(ep.plan.steps) or (not r.success and ep.cfg.stop_on_failure)
+    return ep.done
+
+
+def episode_result(ep: EpisodeRun) -> EpisodeResult:
+    """The episode's result (completion rate, failures, cycles, wall time, privileged parts)."""
+    results, total = ep.results, len(ep.plan.structure)
     all_fail = [f for r in results for f in r.failures]
-    return EpisodeResult(best / total if total else 0.0, best, total, sum(r.retries for r in results),
+    return EpisodeResult(ep.best / total if total else 0.0, ep.best, total, sum(r.retries for r in results),
                          failure_counts(all_fail), results, sum(r.cycles for r in results),
-                         time.perf_counter() - t0, plan.structure.name, int(seed), log.privileged,
-                         tuple(sorted(log.used)))
+                         time.perf_counter() - ep.t0, ep.plan.structure.name, ep.seed, ep.log.privileged,
+                         tuple(sorted(ep.log.used)))
+
+
+def execute_plan(world, plan, policy, cfg: ExecConfig | None = None, seed: int = 0,
+                 on_cycle: Callable | None = None, on_step: Callable | None = None,
+                 perception=None) -> EpisodeResult:
+    """Execute a plan: the first brick placed by hand, then pick -> assembly skill -> check -> next.
+
+    Completion rate = the largest count of bricks engaged at their designed pose at any step boundary / total.
+    The result's ``privileged`` says whether any privileged part ran (:class:`PrivilegeLog`). The same functions
+    (:func:`start_episode`, :func:`begin_step`, :func:`end_step`, :func:`episode_result`) back the loop nodes of
+    the node recipe (:mod:`brickcraft.execution.stages`).
+    """
+    ep = start_episode(world, plan, policy, cfg, seed, on_cycle, on_step, perception)
+    while not ep.done:
+        run = begin_step(ep)
+        end_step(ep, run_step_run(run))
+    return episode_result(ep)

@@ -102,10 +102,20 @@ class EpisodeJob:
 Job = SkillTrialJob | EpisodeJob
 
 
+def open_world(job: Job) -> Any:
+    """A fresh world of the job's seeded trial (the caller closes it; :func:`trial_world` does)."""
+    return build_world(make_trial(job.scene(), job.seed, job.trial), job.world)
+
+
+def job_policy(job: Job, policy: Any = None) -> Any:
+    """``policy``, or the scripted expert with the job's config and seed when None."""
+    return ScriptedExpert(job.scripted, job.seed) if policy is None else policy
+
+
 @contextmanager
 def trial_world(job: Job) -> Iterator[Any]:
     """A fresh world of the job's seeded trial, closed on exit."""
-    world = build_world(make_trial(job.scene(), job.seed, job.trial), job.world)
+    world = open_world(job)
     try:
         yield world
     finally:
@@ -121,9 +131,7 @@ def run_job(job: Job, policy: Any = None, **hooks: Any) -> Any:
         hooks: passed to the job's ``run_in`` (``on_cycle``; episodes also ``on_step`` and ``perception``).
     """
     with trial_world(job) as world:
-        if policy is None:
-            policy = ScriptedExpert(job.scripted, job.seed)
-        return job.run_in(world, policy, **hooks)
+        return job.run_in(world, job_policy(job, policy), **hooks)
 
 
 def skill_trial_specs(cases: Sequence[Any], c: SimConfig, placements: int, seed: int, skills: Sequence[str] = (),
