@@ -27,7 +27,6 @@ from __future__ import annotations
 import dataclasses
 import math
 import typing
-from collections import deque
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -36,6 +35,7 @@ import numpy as np
 from brickcraft.perception.types import PerceptionError
 from brickcraft.paths import resolve_repo_path
 from brickcraft.sim.interface import Action, Observation, StepContext
+from brickcraft.skills.controller.policy import ControlledPolicy
 from brickcraft.skills.controller import (RuleContext, RulesConfig, SignalsConfig, build_controller, checked_value,
                                           coerce_nested)
 from brickcraft.skills.proprio import ProprioView
@@ -190,7 +190,7 @@ def tool_yaw_rad(quat_xyzw: np.ndarray) -> float:
     return math.atan2(y_axis[0], -y_axis[1])
 
 
-class LearnedPolicy:
+class LearnedPolicy(ControlledPolicy):
     """A trained diffusion policy driving the arm through observations (see the module docstring for the loop).
 
     Args:
@@ -203,6 +203,7 @@ class LearnedPolicy:
     privileged: bool = False
 
     def __init__(self, policy: Any, config: LearnedConfig | None = None) -> None:
+        super().__init__()
         self.policy = policy
         self.cfg = config or LearnedConfig()
         self.cfg.overlay = self.cfg.overlay.removeprefix("overlay.")
@@ -219,7 +220,6 @@ class LearnedPolicy:
         from brickcraft.skills.diffusion import ObservationHistory
 
         self.history = ObservationHistory(pc.obs_horizon)
-        self._queue: deque[np.ndarray] = deque()
         self._rng_seed = int(self.cfg.seed)
         self._calls = 0
         #: the ordered controller rules and their shared state (phase, release, done)
@@ -229,31 +229,7 @@ class LearnedPolicy:
         self.manual: np.ndarray | None = None
         self._step = None
 
-    # -- protocol --------------------------------------------------------------------------------------------
-    @property
-    def done(self) -> bool:
-        return self.controller.state.done
-
-    @property
-    def phase(self) -> str:
-        """The controller's ``approach`` ... ``retreat`` (or ``lost``)."""
-        return self.controller.state.phase
-
-    @property
-    def cycles(self) -> int:
-        """Learned cycles of the current skill execution."""
-        return self.controller.state.cycle
-
-    @property
-    def aborted(self) -> bool:
-        """The current skill execution ended by the grasp-loss abort."""
-        return self.controller.state.aborted
-
-    @property
-    def rule_counts(self) -> dict[str, int]:
-        """Cycles in which each active controller rule changed the command, in the current skill execution."""
-        return self.controller.counts
-
+    # -- protocol (done, phase, cycles, aborted, rule_counts: ControlledPolicy) ------------------------------
     @property
     def handover(self) -> str:
         """The setup the execution layer runs before this skill (``above`` / ``none``; see ``LearnedConfig``)."""
@@ -275,10 +251,9 @@ class LearnedPolicy:
         step = ctx.step
         if step.tau is None:
             raise ValueError(f"learned policy: step {getattr(step, 'step_id', '?')} has no tau (first brick?)")
-        self._queue.clear()
+        self._clear_queue()
         yaw = obs.commanded[1] if obs.commanded is not None else tool_yaw_rad(obs.proprio.ee_quat)
         self.controller.reset(RuleContext(step), float(yaw))
-        self.chunks = 0
         self._step = step
         self.reference = None
         self.manual = None
@@ -315,14 +290,7 @@ class LearnedPolicy:
             self.manual = np.asarray(obs.manual.rgb, dtype=np.uint8)
         wrist = np.asarray(frames["wrist"].rgb, dtype=np.uint8)
         self.history.push(self.manual, wrist, proprio)
-        if not self._queue:
-            chunk = self._predict(self.history.observation())
-            self._queue.extend(np.asarray(chunk, dtype=np.float64)[: self.action_horizon])
-            self.chunks += 1
-        a = self._queue.popleft()
-        action = Action(np.asarray(a[:3], dtype=float), float(a[3]), float(np.clip(a[4], 0.0, 1.0)))
-        self.controller.apply(action, view)
-        return action
+        return self._next_action(view, lambda: self._predict(self.history.observation()), self.action_horizon)
 
     # -- internals ---------------------------------------------------------------------------------------------
     def _predict(self, obs: dict) -> np.ndarray:

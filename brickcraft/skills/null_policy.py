@@ -17,12 +17,12 @@ tells nothing about the target it must fail; if it succeeds, the start (or a rul
 
 from __future__ import annotations
 
-from collections import deque
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from brickcraft.sim.interface import Action, Observation, StepContext
+from brickcraft.skills.controller.policy import ControlledPolicy
 from brickcraft.skills.controller import RuleContext, RulesConfig, SignalsConfig, build_controller, coerce_nested
 from brickcraft.skills.learned import tool_yaw_rad
 from brickcraft.skills.proprio import ProprioView
@@ -59,7 +59,7 @@ class NullConfig:
                              f"{self.horizon}")
 
 
-class NullPolicy:
+class NullPolicy(ControlledPolicy):
     """Straight down from the start under the learned policy's controller (see the module docstring).
 
     Args:
@@ -77,36 +77,15 @@ class NullPolicy:
     perception = None
 
     def __init__(self, config: NullConfig | None = None, control_hz: float = 10.0) -> None:
+        super().__init__()
         self.cfg = config or NullConfig()
         self.control_hz = float(control_hz)
         self.controller = build_controller(self.cfg.rules, self.cfg.signals)
-        self._queue: deque[np.ndarray] = deque()
         self.start_xy_m = np.zeros(2)
         self.start_yaw_rad = 0.0
         self.chunks = 0
 
-    # -- protocol (as LearnedPolicy) ---------------------------------------------------------------------------
-    @property
-    def done(self) -> bool:
-        return self.controller.state.done
-
-    @property
-    def phase(self) -> str:
-        """The controller's ``approach`` ... ``retreat`` (or ``lost``)."""
-        return self.controller.state.phase
-
-    @property
-    def cycles(self) -> int:
-        return self.controller.state.cycle
-
-    @property
-    def aborted(self) -> bool:
-        return self.controller.state.aborted
-
-    @property
-    def rule_counts(self) -> dict[str, int]:
-        return self.controller.counts
-
+    # -- protocol (done, phase, cycles, aborted, rule_counts: ControlledPolicy) ------------------------------
     def reset(self, ctx: StepContext, obs: Observation) -> None:
         """Start at the observed end-effector x/y and the last commanded yaw (the start pose, whatever it is)."""
         self.control_hz = float(ctx.calibration.control_hz)
@@ -114,8 +93,7 @@ class NullPolicy:
         self.start_xy_m = np.asarray(obs.proprio.ee_pos_m, dtype=float)[:2].copy()
         self.start_yaw_rad = float(yaw)
         self.controller.reset(RuleContext(ctx.step), self.start_yaw_rad)
-        self._queue.clear()
-        self.chunks = 0
+        self._clear_queue()
 
     def chunk(self, view: ProprioView) -> np.ndarray:
         """The "network" output float[horizon, 5] (x, y, z, yaw, gripper) from proprioception alone."""
@@ -139,10 +117,4 @@ class NullPolicy:
         stop = self.controller.preempt(view)
         if stop is not None:
             return stop
-        if not self._queue:
-            self._queue.extend(self.chunk(view)[: int(self.cfg.action_horizon)])
-            self.chunks += 1
-        a = self._queue.popleft()
-        action = Action(np.asarray(a[:3], dtype=float), float(a[3]), float(a[4]))
-        self.controller.apply(action, view)
-        return action
+        return self._next_action(view, lambda: self.chunk(view), int(self.cfg.action_horizon))
