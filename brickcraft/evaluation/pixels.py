@@ -43,11 +43,10 @@ def eval_post_warps(segmenter: str = "unet", n: int = 200, seed: int = 7, checkp
 
     from brickcraft.paths import resolve_weights
     from brickcraft.perception.segmentation import fill_structure_holes
-    from brickcraft.perception.evaluate import wrong_variant, make_segmenter
+    from brickcraft.perception.evaluate import make_segmenter, verification_cases
     from brickcraft.perception.render import ReferenceRenderer
-    from brickcraft.perception.scenes import SceneGenerator, random_structure
+    from brickcraft.perception.scenes import SceneGenerator
     from brickcraft.perception.verification import VerifyConfig, check_precondition
-    from brickcraft.sim.camera import nominal_workspace_camera
 
     seg0 = make_segmenter(segmenter, str(resolve_weights(checkpoint, "perception")) if checkpoint else None)
 
@@ -68,35 +67,15 @@ def eval_post_warps(segmenter: str = "unet", n: int = 200, seed: int = 7, checkp
     counts = {w: {"fa": 0, "fr": 0, "right": 0, "wrong": 0} for w in variants}
     by_kind: dict[str, dict[str, list[int]]] = {w: {} for w in variants}
     with SceneGenerator() as gen, ReferenceRenderer() as rr:
-        for _ in range(n):
-            st, tgt = random_structure(rng, gen.cfg)
-            after = st.with_brick(tgt)
-            vr = rr.render_step(st, st.bricks[-1].id, after, tgt.id)
-            off = (int(rng.integers(gen.cfg.offset_x[0], gen.cfg.offset_x[1] + 1)),
-                   int(rng.integers(gen.cfg.offset_y[0], gen.cfg.offset_y[1] + 1)))
-            cam = nominal_workspace_camera(gen.cfg.width, gen.cfg.height).jittered(rng, gen.cfg.cam_pos_mm,
-                                                                                 gen.cfg.cam_ang_deg)
-            hand_pre = str(rng.choice(["away", "empty", "held"]))
-            sc0 = gen.sample(rng, structure=st, target=tgt, offset_studs=off, camera=cam, hand=hand_pre)
-            _, g = check_precondition(vr, seg(sc0), None, cfg)
-            if len(st) >= 2:  # the pre-condition's "brick removed" scene: drawn to keep the rng sequence
-                drop = st.bricks[int(rng.integers(len(st)))].id
-                gen.sample(rng, structure=st.without(drop), target=tgt, offset_studs=off, camera=cam, hand=hand_pre)
-            right = bool(rng.random() < 0.5)
-            if right:
-                placed, kind = after, "right"
-            else:
-                wb, kind = wrong_variant(rng, tgt)
-                placed = st if wb is None else st.with_brick(wb)
-            sc1 = gen.sample(rng, structure=placed, target=None, offset_studs=off, camera=cam,
-                             hand=str(rng.choice(["away", "empty"])))
-            m1 = seg(sc1)
+        for case in verification_cases(rng, gen, rr, n):
+            _, g = check_precondition(case.reference, seg(case.before), None, cfg)
+            m1 = seg(case.after)
             for w, (warp, vcfg) in variants.items():
-                ok = visual_postcondition(vr, m1, g, vcfg, warp).ok
+                ok = visual_postcondition(case.reference, m1, g, vcfg, warp).ok
                 c = counts[w]
-                by_kind[w].setdefault(kind, []).append(int(ok))
-                c["right" if right else "wrong"] += 1
-                c["fr" if right else "fa"] += int((not ok) if right else ok)
+                by_kind[w].setdefault(case.kind, []).append(int(ok))
+                c["right" if case.right else "wrong"] += 1
+                c["fr" if case.right else "fa"] += int((not ok) if case.right else ok)
     out = {"segmenter": segmenter, "n": n, "seed": seed, "checkpoint": checkpoint or "unet_seg.pt",
            "fill_holes_px": fill_holes_px}
     for w, c in counts.items():

@@ -15,7 +15,8 @@ from __future__ import annotations
 import argparse
 import json
 import re
-from typing import Callable
+from dataclasses import dataclass
+from typing import Any, Callable, Iterator
 
 import numpy as np
 
@@ -132,6 +133,57 @@ def wrong_variant(rng: np.random.Generator, tgt: Brick) -> tuple[Brick | None, s
     return None, "missing"
 
 
+
+@dataclass
+class VerificationCase:
+    """One randomized step for measuring the visual pre- and post-conditions.
+
+    Attributes:
+        reference: the step's rendered expected state.
+        before: the scene before the skill (expected: the pre-condition accepts).
+        before_wrong: the same with one random brick removed (expected: reject); None for one-brick structures.
+        after: the scene after the skill: the target where the plan says (``right``) or a wrong variant.
+        right: whether ``after`` shows the designed placement.
+        kind: ``right`` or the wrong variant's name (``x+1``, ``missing``, ...).
+    """
+
+    reference: Any
+    before: Scene
+    before_wrong: Scene | None
+    after: Scene
+    right: bool
+    kind: str
+
+
+def verification_cases(rng: np.random.Generator, gen: SceneGenerator, rr: ReferenceRenderer,
+                       n: int) -> Iterator[VerificationCase]:
+    """``n`` randomized steps drawn from ``rng`` in one fixed order (every measurement of the checks uses this,
+    so the same seed gives the same scenes): structure and target, placement offset, jittered camera, hand
+    before, the scene before, the brick-removed scene, right or a wrong variant, hand after, the scene after."""
+    for _ in range(n):
+        st, tgt = random_structure(rng, gen.cfg)
+        after = st.with_brick(tgt)
+        vr = rr.render_step(st, st.bricks[-1].id, after, tgt.id)
+        off = (int(rng.integers(gen.cfg.offset_x[0], gen.cfg.offset_x[1] + 1)),
+               int(rng.integers(gen.cfg.offset_y[0], gen.cfg.offset_y[1] + 1)))
+        cam = nominal_workspace_camera(gen.cfg.width, gen.cfg.height).jittered(rng, gen.cfg.cam_pos_mm,
+                                                                             gen.cfg.cam_ang_deg)
+        hand_pre = str(rng.choice(["away", "empty", "held"]))
+        sc0 = gen.sample(rng, structure=st, target=tgt, offset_studs=off, camera=cam, hand=hand_pre)
+        scw = None
+        if len(st) >= 2:
+            drop = st.bricks[int(rng.integers(len(st)))].id
+            scw = gen.sample(rng, structure=st.without(drop), target=tgt, offset_studs=off, camera=cam, hand=hand_pre)
+        right = bool(rng.random() < 0.5)
+        if right:
+            placed, kind = after, "right"
+        else:
+            wb, kind = wrong_variant(rng, tgt)
+            placed = st if wb is None else st.with_brick(wb)
+        sc1 = gen.sample(rng, structure=placed, target=None, offset_studs=off, camera=cam,
+                         hand=str(rng.choice(["away", "empty"])))
+        yield VerificationCase(vr, sc0, scw, sc1, right, kind)
+
 def eval_verification(segmenter: str, n: int = 200, seed: int = 7, cfg: VerifyConfig | None = None,
                       scene_cfg: SceneConfig | None = None, checkpoint: str | None = None,
                       fill_holes_px: int = 0) -> dict:
@@ -155,38 +207,17 @@ def eval_verification(segmenter: str, n: int = 200, seed: int = 7, cfg: VerifyCo
     pre = {"fa": 0, "fr": 0, "right": 0, "wrong": 0}
     by_kind: dict[str, list[int]] = {}
     with SceneGenerator(scene_cfg) as gen, ReferenceRenderer() as rr:
-        for _ in range(n):
-            st, tgt = random_structure(rng, gen.cfg)
-            after = st.with_brick(tgt)
-            ref = st.bricks[-1]
-            vr = rr.render_step(st, ref.id, after, tgt.id)
-            off = (int(rng.integers(gen.cfg.offset_x[0], gen.cfg.offset_x[1] + 1)),
-                   int(rng.integers(gen.cfg.offset_y[0], gen.cfg.offset_y[1] + 1)))
-            cam = nominal_workspace_camera(gen.cfg.width, gen.cfg.height).jittered(rng, gen.cfg.cam_pos_mm,
-                                                                                 gen.cfg.cam_ang_deg)
-            hand_pre = str(rng.choice(["away", "empty", "held"]))
-            sc0 = gen.sample(rng, structure=st, target=tgt, offset_studs=off, camera=cam, hand=hand_pre)
-            c_pre, g = check_precondition(vr, seg(sc0), None, cfg)
+        for case in verification_cases(rng, gen, rr, n):
+            c_pre, g = check_precondition(case.reference, seg(case.before), None, cfg)
             pre["right"] += 1
             pre["fr"] += int(not c_pre.ok)
-            if len(st) >= 2:
-                drop = st.bricks[int(rng.integers(len(st)))].id
-                scw = gen.sample(rng, structure=st.without(drop), target=tgt, offset_studs=off, camera=cam,
-                                 hand=hand_pre)
-                c_w, _ = check_precondition(vr, seg(scw), None, cfg)
+            if case.before_wrong is not None:
+                c_w, _ = check_precondition(case.reference, seg(case.before_wrong), None, cfg)
                 pre["wrong"] += 1
                 pre["fa"] += int(c_w.ok)
-            right = bool(rng.random() < 0.5)
-            if right:
-                placed, kind = after, "right"
-            else:
-                wb, kind = wrong_variant(rng, tgt)
-                placed = st if wb is None else st.with_brick(wb)
-            hand_post = str(rng.choice(["away", "empty"]))
-            sc1 = gen.sample(rng, structure=placed, target=None, offset_studs=off, camera=cam, hand=hand_post)
-            c = check_postcondition(vr, seg(sc1), g, cfg)
-            by_kind.setdefault(kind, []).append(int(c.ok))
-            if right:
+            c = check_postcondition(case.reference, seg(case.after), g, cfg)
+            by_kind.setdefault(case.kind, []).append(int(c.ok))
+            if case.right:
                 post["right"] += 1
                 post["fr"] += int(not c.ok)
             else:
