@@ -73,6 +73,15 @@ def _engine_override(o: str) -> str:
     return f"++{o}" if key in ENGINE_KEYS else o
 
 
+def _group_option_named_null(o: str, dirs: Sequence[Path]) -> str:
+    """``policy=null`` selects the option file ``null.yaml`` when a group has one (``stages/policy/null.yaml``,
+    the null-policy control); Hydra would read the bare word as "no option" and drop the group."""
+    key, sep, value = o.partition("=")
+    if sep and value == "null" and key.isidentifier() and any((d / key / "null.yaml").is_file() for d in dirs):
+        return f"{key}='null'"
+    return o
+
+
 def _check_file(path: Path) -> dict:
     """The recipe file's raw mapping; one clear error for a missing, non-UTF-8, malformed or unsafe file."""
     if not path.exists():
@@ -110,7 +119,7 @@ def compose(path: str | Path, overrides: Sequence[str] = ()) -> Any:
         raise RecipeInvalid(refused, str(path))
     dirs = option_dirs_for(path)
     extra = list(dirs[1:])
-    ovr = [_engine_override(o) for o in overrides]
+    ovr = [_group_option_named_null(_engine_override(o), dirs) for o in overrides]
     if extra and not any(o.startswith("hydra.searchpath=") for o in ovr):
         ovr.append("hydra.searchpath=[" + ",".join(f"file://{d}" for d in extra) + "]")
     GlobalHydra.instance().clear()

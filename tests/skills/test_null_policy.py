@@ -156,3 +156,14 @@ def test_in_a_world_it_places_only_when_started_above_the_target(shift_studs, pl
         assert (eng is not None and tuple(eng[0]) == tuple(step.tgt.pos) and eng[1] % 4 == step.tgt.rot % 4) is placed
     finally:
         world.close()
+
+
+def test_policy_null_override_selects_the_null_option():
+    """``policy=null`` on the command line picks stages/policy/null.yaml (Hydra alone reads it as "no option")."""
+    from pathlib import Path
+
+    from brickcraft.engine.recipe import load_recipe
+
+    recipe = Path(__file__).resolve().parents[2] / "recipes" / "castle.yaml"
+    assert load_recipe(recipe, ["policy=null"]).cfg.policy._stage_ == "policy.null"
+    assert load_recipe(recipe, []).cfg.policy._stage_ == "policy.diffusion"
