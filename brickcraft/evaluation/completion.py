@@ -8,6 +8,7 @@ from typing import Iterable, Sequence
 import numpy as np
 
 from brickcraft.execution.failures import FAILURE_CLASSES
+from brickcraft.execution.staging import distance_summary
 
 
 def episode_metrics(episodes: Sequence) -> dict[str, float]:
@@ -43,4 +44,6 @@ def skill_trial_metrics(trials: Iterable) -> dict[str, float]:
                              "privileged": int(any(getattr(t, "privileged", 0) for t in trials))}
     out.update({k: float(np.mean(v)) for k, v in sorted(groups.items())})
     out.update({f"failures/{k}": v for k, v in fails.items()})
+    # staging starts only: their recorded start-to-target x/y distance (median, max)
+    out.update(distance_summary(d for t in trials if (d := getattr(t, "start_to_target_xy_m", None)) is not None))
     return out

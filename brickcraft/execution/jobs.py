@@ -66,6 +66,7 @@ class SkillTrialJob:
     trial: TrialConfig = field(default_factory=TrialConfig)
     scripted: ScriptedConfig = field(default_factory=ScriptedConfig)
     exec: ExecConfig = field(default_factory=lambda: ExecConfig(retries=0))
+    start: str = "held"  # held: above the target (privileged); staging: drawn from the seed (issue #15)
 
     def scene(self) -> Structure:
         """The structure the trial world is randomized around (the case's state after the step)."""
@@ -74,7 +75,7 @@ class SkillTrialJob:
     def run_in(self, world, policy: Any, on_cycle: Callable | None = None) -> SkillTrialResult:
         """Run the trial in ``world`` (already built from :meth:`scene`) with ``policy``."""
         return run_skill_trial(world, self.case.plan_step(), policy, self.exec, self.seed, self.case.name,
-                               self.case.skill, self.case.split, on_cycle=on_cycle)
+                               self.case.skill, self.case.split, on_cycle=on_cycle, start=self.start)
 
 
 @dataclass
@@ -135,12 +136,16 @@ def run_job(job: Job, policy: Any = None, **hooks: Any) -> Any:
 
 
 def skill_trial_specs(cases: Sequence[Any], c: SimConfig, placements: int, seed: int, skills: Sequence[str] = (),
-                      splits: Sequence[str] = ()) -> list[SkillTrialJob]:
-    """Trial jobs for ``cases`` x ``placements``.
+                      splits: Sequence[str] = (), start: str = "held") -> list[SkillTrialJob]:
+    """Trial jobs for ``cases`` x ``placements``, each starting at ``start`` (``held`` | ``staging``).
 
     Case i, placement k gets the trial seed ``seed * 1000 + i * 17 + k`` (i counts the cases kept by the
     ``skills`` / ``splits`` filters), so the jobs and hence the results do not depend on the executor.
     """
+    from brickcraft.execution.trial import STARTS
+
+    if start not in STARTS:
+        raise ValueError(f"skill trial start must be one of {STARTS}, got {start!r}")
     cases = [as_skill_case(x) for x in cases]
     known = {x.skill for x in cases}
     bad = [k for k in skills if k not in known]
@@ -148,7 +153,7 @@ def skill_trial_specs(cases: Sequence[Any], c: SimConfig, placements: int, seed:
         raise ValueError(f"skills filter {bad} matches no case; skills present: {sorted(known)}")
     cases = [x for x in cases if (not skills or x.skill in skills) and (not splits or x.split in splits)]
     return [SkillTrialJob(case, seed * 1000 + i * 17 + k, world_config(c), trial_config(c), ScriptedConfig(),
-                          ExecConfig(retries=0, max_cycles=c.max_cycles))
+                          ExecConfig(retries=0, max_cycles=c.max_cycles), start)
             for i, case in enumerate(cases) for k in range(placements)]
 
 

@@ -349,6 +349,7 @@ class SkillCasesStage(_RepoInputStage):
         skills: list = dataclasses.field(default_factory=list)  # e.g. [stack, beside]; empty: all
         splits: list = dataclasses.field(default_factory=list)  # [seen] / [unseen]; empty: both
         placements: int = 5
+        start: str = "held"  # held: above the target (privileged); staging: issue #15's staging pose
 
     def run(self, ctx, cases=None):
         c = self.config
@@ -357,7 +358,7 @@ class SkillCasesStage(_RepoInputStage):
 
             cases = [load_eval_case(p) for p in _case_files(c.cases_dir)]
         specs = skill_trial_specs(cases, c, c.placements, int(getattr(ctx, "seed", 0)), tuple(c.skills or ()),
-                                  tuple(c.splits or ()))
+                                  tuple(c.splits or ()), str(c.start))
         log = getattr(ctx, "log", None)
         if log is not None:
             log.info("%d skill trial specs (%d placements each)", len(specs), c.placements)

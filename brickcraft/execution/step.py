@@ -110,6 +110,7 @@ class StepRun:
     perception: Any = None
     start_held: bool = False
     verify: bool = True
+    handover: bool = True
     failures: list[str] = field(default_factory=list)
     details: list[str] = field(default_factory=list)
     cycles: int = 0
@@ -162,13 +163,14 @@ def _pick_attempt(world, tgt, cfg: ExecConfig, rng: np.random.Generator, log: Pr
 
 def start_step(world, step, policy, cfg: ExecConfig | None = None, rng: np.random.Generator | None = None,
                on_cycle: Callable | None = None, start_held: bool = False, perception=None,
-               privilege: PrivilegeLog | None = None, verify: bool = True) -> StepRun:
+               privilege: PrivilegeLog | None = None, verify: bool = True, handover: bool = True) -> StepRun:
     """The state of ``step`` before its first attempt (arguments as :func:`run_step`)."""
     cfg = cfg or ExecConfig()
     return StepRun(world, step, policy, cfg, rng or np.random.default_rng(0),
                    privilege if privilege is not None else PrivilegeLog(world), step_context(world, step),
                    target_pose(step), design_poses(step.before),
-                   frozenset(b.id for b in step.before if is_square(b)), on_cycle, perception, start_held, verify)
+                   frozenset(b.id for b in step.before if is_square(b)), on_cycle, perception, start_held, verify,
+                   handover)
 
 
 def _finish(run: StepRun, success: bool) -> None:
@@ -207,10 +209,11 @@ def _perception_failed(run: StepRun, exc: PerceptionError) -> None:
 
 def begin_skill(run: StepRun) -> None:
     """Before the skill's first cycle: the handover carry (privileged), then the first observation, grounded by
-    the perception (pre-condition; ``PerceptionError`` marks the attempt failed), and the policy's reset."""
+    the perception (pre-condition; ``PerceptionError`` marks the attempt failed), and the policy's reset.
+    ``run.handover`` False (the staging start of a single-step trial): no carry, whatever the policy asks."""
     world, policy, perception, log = run.world, run.policy, run.perception, run.log
     s = run.skill = SkillRun()
-    if getattr(policy, "handover", "none") == "above":  # privileged setup: carry the brick above its target
+    if run.handover and getattr(policy, "handover", "none") == "above":  # privileged setup: carry the brick above its target
         h = run_handover(log.handle("execution.handover"), run.ctx, float(getattr(policy, "handover_min_m", 0.0)),
                          run.on_cycle)
         s.cycles, s.lost, s.coll = h.cycles, h.lost, h.collision_n
@@ -319,7 +322,7 @@ def end_attempt(run: StepRun) -> bool:
 
 def run_step(world, step, policy, cfg: ExecConfig | None = None, rng: np.random.Generator | None = None,
              on_cycle: Callable | None = None, start_held: bool = False, perception=None,
-             privilege: PrivilegeLog | None = None, verify: bool = True) -> StepResult:
+             privilege: PrivilegeLog | None = None, verify: bool = True, handover: bool = True) -> StepResult:
     """Pick the step's brick (unless ``start_held``), run the assembly policy, check ground truth, retry.
 
     ``perception`` (optional, e.g. :class:`brickcraft.perception.pipeline.PerceptionPipeline`): its
@@ -329,13 +332,14 @@ def run_step(world, step, policy, cfg: ExecConfig | None = None, rng: np.random.
     post-condition) decides the retry; ground truth still gives the step's success and failure class.
     ``verify=False``: perception grounds and tracks only (no pre- or post-condition; single-step trials).
     ``privilege``: the run's log of privileged parts (a fresh one when None).
+    ``handover=False``: never the privileged handover carry (a start that must tell nothing about the target).
 
     On a failed post-condition the brick is picked again from wherever it lies (lifting it off a wrong pose
     breaks its lock) and the policy runs again, up to ``cfg.retries`` times. A disturbed earlier brick
     (``deformation``) ends the step at once.
     """
     return run_step_run(start_step(world, step, policy, cfg, rng, on_cycle, start_held, perception, privilege,
-                                   verify))
+                                   verify, handover))
 
 
 def run_step_run(run: StepRun) -> StepResult:

@@ -1,8 +1,18 @@
-"""The single-step trial: the base structure built by hand, the target already held above its pose, one run.
+"""The single-step trial: the base structure built by hand, the target brick grasped at the trial's start, one run.
 
-The start (:func:`hold_in_hand`) reads the simulator directly (the designed pose, the placement offset, the
-structure's height): it is the PRIVILEGED setup of today's learned-skill protocol, not something a skill sees, so it
-takes the privileged handle and every single-step trial reports ``privileged: 1`` (issue #15 replaces it).
+Two starts (``start``, the ``sim.skill_cases`` key of the same name):
+
+* ``held`` (the default): :func:`hold_in_hand` puts the brick above the target's designed pose. It reads the
+  simulator directly (the designed pose, the placement offset, the structure's height): a PRIVILEGED setup, not
+  something a skill sees, so it takes the privileged handle and the trial reports ``privileged: 1``.
+* ``staging`` (issue #15): :func:`staging_start` puts the brick at a staging pose drawn by
+  :func:`~brickcraft.execution.staging.draw_staging_pose` from the trial seed, the plan's symbols (designed layers,
+  the target's designed rot) and fixed calibration only, so the start tells nothing about the target's x/y. The
+  arm is placed there by a teleport (``world.teleport_ee`` / ``add_brick`` / ``attach``): that is a simulator
+  operation of the trial setup done by the execution layer, not information handed to the policy, and it takes no
+  privileged handle. No handover carry runs after it (``run_step(handover=False)``), whatever the policy asks.
+  The start-to-target x/y distance is recorded in the result (a record for the metrics, never an input); it is
+  computed from the designed pose and the placement offset outside the policy's reach.
 
 No perception pipeline runs in a trial's loop, so for a policy that reads the situated manual (``policy.perception``:
 option dicts of its perception phases) the trial runs one with those settings, grounding and tracking only.
@@ -16,6 +26,8 @@ from typing import Any, Callable
 import numpy as np
 
 from brickcraft.bricks.tau import skill_name
+from brickcraft.execution.context import calibration
+from brickcraft.execution.staging import StagingConfig, StagingPose, draw_staging_pose, start_to_target_xy_m
 from brickcraft.execution.step import ExecConfig, run_step
 from brickcraft.sim.geometry import brick_pose_m, quat_yaw_rad
 from brickcraft.sim.privileged import Privileged, PrivilegeLog
@@ -24,7 +36,11 @@ from brickcraft.skills.pick import PickConfig, grasp_yaw
 
 @dataclass
 class SkillTrialResult:
-    """One single-step trial (``privileged``: 1 when a privileged part ran; the held start always is one)."""
+    """One single-step trial (``privileged``: 1 when a privileged part ran; the held start always is one).
+
+    ``start``: ``held`` or ``staging``; ``start_to_target_xy_m``: the staging start's x/y distance to the target's
+    designed pose (m; None for the held start).
+    """
 
     name: str
     skill: str
@@ -34,6 +50,11 @@ class SkillTrialResult:
     failure: str | None
     cycles: int
     privileged: int = 1
+    start: str = "held"
+    start_to_target_xy_m: float | None = None
+
+
+STARTS = ("held", "staging")
 
 
 def hold_in_hand(priv: Privileged, brick, height_m: float = 0.06) -> None:
@@ -51,6 +72,23 @@ def hold_in_hand(priv: Privileged, brick, height_m: float = 0.06) -> None:
     world.attach(brick.id)
 
 
+def staging_start(world, step, seed: int, cfg: StagingConfig | None = None) -> StagingPose:
+    """Trial setup of the staging start: ``step.tgt`` grasped at the pose drawn from ``seed`` (no privileged handle).
+
+    The pose comes from :func:`draw_staging_pose` (plan symbols and calibration only). Placing the arm and the brick
+    there is a simulator operation of the setup (a teleport, like building ``step.before`` by hand), not an
+    observation: the policy learns nothing from it but what its own sensors see afterwards.
+    """
+    pose = draw_staging_pose(step, calibration(world), seed, cfg)
+    brick = step.tgt
+    world.teleport_ee(pose.pos_m, pose.yaw_rad, gripper=1.0)
+    grasp_z = PickConfig().grasp_z_offset_m
+    world.add_brick(brick, locked=False, pos_m=np.asarray(pose.pos_m) - np.array([0, 0, grasp_z]),
+                    quat_xyzw=world.p.getQuaternionFromEuler([0, 0, pose.yaw_rad]))
+    world.attach(brick.id)
+    return pose
+
+
 def trial_perception(policy: Any) -> Any:
     """The grounding-and-tracking pipeline a trial runs for ``policy`` (None when it reads no situated manual)."""
     spec = getattr(policy, "perception", None)
@@ -64,21 +102,30 @@ def trial_perception(policy: Any) -> Any:
 
 
 def run_skill_trial(world, step, policy, cfg: ExecConfig | None = None, seed: int = 0, name: str = "",
-                    skill: str = "", split: str = "seen", on_cycle: Callable | None = None) -> SkillTrialResult:
-    """A single-step trial: ``step.before`` built by hand, the target already held above, one policy run."""
+                    skill: str = "", split: str = "seen", on_cycle: Callable | None = None,
+                    start: str = "held") -> SkillTrialResult:
+    """A single-step trial: ``step.before`` built by hand, the target grasped at the ``start``, one policy run."""
+    if start not in STARTS:
+        raise ValueError(f"skill trial: start must be one of {STARTS}, got {start!r}")
     cfg = cfg or ExecConfig(retries=0)
     log = PrivilegeLog(world)
     for b in step.before:
         if b.id not in world.bodies:
             world.add_brick(b, locked=True)
-    hold_in_hand(log.handle("execution.hold_in_hand"), step.tgt)
+    dist = None
+    if start == "held":
+        hold_in_hand(log.handle("execution.hold_in_hand"), step.tgt)
+    else:
+        pose = staging_start(world, step, seed)
+        # the record: the target's designed world pose (placement offset from the world, outside the policy)
+        dist = start_to_target_xy_m(pose, brick_pose_m(step.tgt, world.offset)[0])
     world.settle(1)
     pp = trial_perception(policy)
     try:
         r = run_step(world, step, policy, cfg, np.random.default_rng(seed), on_cycle, start_held=True,
-                     perception=pp, privilege=log, verify=False)
+                     perception=pp, privilege=log, verify=False, handover=start == "held")
     finally:
         if pp is not None:
             pp.close()
     return SkillTrialResult(name, skill or (skill_name(step.tau) if step.tau else "first"), split, seed, r.success,
-                            r.failure, r.cycles, log.privileged)
+                            r.failure, r.cycles, log.privileged, start, dist)

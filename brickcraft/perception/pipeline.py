@@ -360,6 +360,8 @@ class PerceptionPipeline:
         self.tracker = None  # a new step: the tracking phase starts from this grounding
         tracked = self._track(frame, g, masks)
         manual = self._overlay(frame, tracked)
+        if isinstance(manual, SituatedManual):  # the grounding frame's manual carries M_ref (the servo's input)
+            manual = dataclasses.replace(manual, mask_ref=np.asarray(g.mask_ref, dtype=bool))
         self.current = StepPerception(step.step_id, ref, frame.rgb, masks, g, pre, manual)
         self.last_frame, self.last_masks, self.last_manual = frame, tracked, manual
         self._sheet_manual = manual

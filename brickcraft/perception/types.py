@@ -146,11 +146,14 @@ class SituatedManual:
         rgb: uint8[H,W,3] overlaid image.
         highlight: bool[H,W] the pixels kept at full brightness.
         style: overlay name (``dim``, ``bbox``, ``none``).
+        mask_ref: bool[H,W] the grounding's reference-brick mask (the alignment's ``M_ref``) in this frame; set on
+            the manual of the grounding frame only (None on tracked frames). A perception output, no ground truth.
     """
 
     rgb: np.ndarray
     highlight: np.ndarray
     style: str = "dim"
+    mask_ref: np.ndarray | None = None
 
 
 @dataclass

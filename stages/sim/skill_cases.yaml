@@ -4,6 +4,7 @@ cases_dir: designs/eval
 skills: []        # e.g. [stack, beside]; empty: all three
 splits: []        # [seen] or [unseen]; empty: both
 placements: 5
+start: held       # held: brick above the target (privileged setup); staging: issue #15's staging pose (seeded)
 robot: panda_long
 image_size: 96
 renderer: tiny
