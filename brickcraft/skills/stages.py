@@ -147,39 +147,37 @@ class BenchPolicyStage(Stage):
         return {"results": rows}
 
 
-# -- issue #15 controls: the null policy (the learned policy's loop with the network replaced by a descent) ----------
+# -- issue #15 controls: the null policy (the learned policy's loop with the network replaced by a descent) and the
+# servo baseline (target from pixels, then the scripted expert's waypoints) ----------------------------------------
 from brickcraft.skills.null_policy import NullConfig, NullPolicy  # noqa: E402
-
-
-@register("policy.null")
-class NullPolicyStage(Stage):
-    """The ``policy=null`` control: straight down from the start under the learned policy's controller rules."""
-
-    version = "1"
-    outputs = {"policy": NullPolicy}
-    cacheable = False
-    seeded = False
-    Config = NullConfig
-
-    def run(self, ctx):
-        c = self.config
-        return {"policy": NullPolicy(NullConfig(**{f.name: getattr(c, f.name) for f in _dc.fields(NullConfig)}))}
-
-
-# -- issue #15 controls: the servo baseline (target from pixels, then the scripted expert's waypoints) ---------------
 from brickcraft.skills.servo import ServoConfig, ServoPolicy  # noqa: E402
 
 
-@register("policy.servo")
-class ServoPolicyStage(Stage):
-    """The ``policy=servo`` baseline: the target pose from M_ref, depth, calibration and tau; scripted waypoints."""
+class _ControlStage(Stage):
+    """A control policy built from a copy of its config (a fresh one per run: the stage instance is reused)."""
 
     version = "1"
-    outputs = {"policy": ServoPolicy}
     cacheable = False
     seeded = False
-    Config = ServoConfig
+    policy_class: type = object
 
     def run(self, ctx):
-        c = self.config
-        return {"policy": ServoPolicy(ServoConfig(**{f.name: getattr(c, f.name) for f in _dc.fields(ServoConfig)}))}
+        return {"policy": self.policy_class(_dc.replace(self.config))}
+
+
+@register("policy.null")
+class NullPolicyStage(_ControlStage):
+    """The ``policy=null`` control: straight down from the start under the learned policy's controller rules."""
+
+    outputs = {"policy": NullPolicy}
+    Config = NullConfig
+    policy_class = NullPolicy
+
+
+@register("policy.servo")
+class ServoPolicyStage(_ControlStage):
+    """The ``policy=servo`` baseline: the target pose from M_ref, depth, calibration and tau; scripted waypoints."""
+
+    outputs = {"policy": ServoPolicy}
+    Config = ServoConfig
+    policy_class = ServoPolicy
