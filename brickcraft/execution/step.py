@@ -146,17 +146,12 @@ def _pick_attempt(world, tgt, cfg: ExecConfig, rng: np.random.Generator, log: Pr
     A failed pick puts a held brick down; a brick out of the workspace or lying where a top grasp cannot take it
     is discarded, so the feeder supplies a fresh one for the next attempt.
     """
-    body = world.bodies[tgt.id]
     if world.held is not None:
         world.release_grasp()
     res = pick(log.handle("pick.pose"), tgt.id, cfg.pick, rng)  # the pose pick is an oracle
     if res.ok:
         return res.cycles, None
-    if world.held == body:
-        world.release_grasp("pick failed")  # a skewed grasp is put down, not assembled
-    pos, _ = world.brick_pose(tgt.id)
-    if (np.hypot(pos[0], pos[1]) > cfg.pick.reach_max_m or pos[2] < -0.05 or "visible" in res.reason
-            or "upright" in res.reason):
+    if res.discard:  # the feeder supplies a fresh brick next attempt (a simulator operation, like the feeder)
         world.remove_brick(tgt.id)
     return res.cycles, f"pick: {res.reason}"
 

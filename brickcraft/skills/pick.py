@@ -54,12 +54,18 @@ class Condition:
 
 @dataclass
 class PickResult:
-    """Outcome of one pick."""
+    """Outcome of one pick.
+
+    Attributes:
+        discard: after a failure, the brick cannot be picked where it lies (out of the arm's reach, off the
+            table, not visible, not upright): the runner takes it away and the feeder supplies a fresh one.
+    """
 
     ok: bool
     reason: str
     cycles: int
     opening_m: float
+    discard: bool = False
 
 
 def estimate_pose(world, brick_id: str, rng: np.random.Generator, cfg: PickConfig) -> tuple[np.ndarray, float]:
@@ -100,7 +106,6 @@ def visible(world, brick_id: str) -> bool:
     hits = p.rayTestBatch([eye.tolist()] * len(pts), [list(x) for x in pts], collisionFilterMask=SCENE_RAY_MASK,
                           physicsClientId=world.cid)
     return any(h[0] == body for h, ok in zip(hits, inside) if ok)
-    return False
 
 
 def tilt_deg(world, brick_id: str) -> float:
@@ -159,7 +164,7 @@ def pick(priv: Privileged, brick_id: str, cfg: PickConfig | None = None, rng: np
     rng = rng or np.random.default_rng(0)
     pre = pick_precondition(world, brick_id, cfg) if check_visible else Condition(True)
     if not pre.ok:
-        return PickResult(False, pre.reason, 0, world.robot.opening_m())
+        return _failed(world, brick_id, cfg, pre, 0)
     if world.held is not None:
         world.release_grasp()
     bt = world.brick_of[world.bodies[brick_id]].type
@@ -180,4 +185,21 @@ def pick(priv: Privileged, brick_id: str, cfg: PickConfig | None = None, rng: np
     ]
     cycles = run_waypoints(world, wps)
     post = grasp_postcondition(world, brick_id, cfg, rest_z)
-    return PickResult(post.ok, post.reason, cycles, world.robot.opening_m())
+    if not post.ok:
+        return _failed(world, brick_id, cfg, post, cycles)
+    return PickResult(True, post.reason, cycles, world.robot.opening_m())
+
+
+def _failed(world, brick_id: str, cfg: PickConfig, why: Condition, cycles: int) -> PickResult:
+    """A failed pick: a brick still in the hand is put down (a skewed grasp is not assembled), and the result
+    says whether the brick can be tried again where it now lies."""
+    opening = world.robot.opening_m()
+    body = world.bodies.get(brick_id)
+    if body is not None and world.held == body:
+        world.release_grasp("pick failed")
+    discard = True
+    if body is not None:
+        pos, _ = world.brick_pose(brick_id)
+        discard = bool(np.hypot(pos[0], pos[1]) > cfg.reach_max_m or pos[2] < -0.05 or "visible" in why.reason
+                       or "upright" in why.reason)
+    return PickResult(False, why.reason, cycles, opening, discard)

@@ -11,6 +11,7 @@ def test_pick_from_the_feeder_holds_the_brick_at_its_width(world):
     world.spawn_at_feeder(Brick.make("t", "duplo_2x4", (0, 0, 0)))
     res = pick(Privileged(world), "t", PickConfig(), np.random.default_rng(0))
     assert res.ok, res.reason
+    assert not res.discard
     assert world.held == world.bodies["t"]
     assert abs(res.opening_m - 0.032) < 0.004
     z0 = world.brick_pose("t")[0][2]
@@ -28,6 +29,7 @@ def test_pick_postcondition_catches_a_dropped_brick():
         assert not res.ok
         assert "not held" in res.reason or "lift" in res.reason
         assert w.held is None
+        assert not res.discard  # it fell back onto the feeder, upright and reachable: try again
     finally:
         w.close()
 
@@ -36,6 +38,7 @@ def test_pick_precondition_rejects_an_unreachable_brick(world):
     world.add_brick(Brick.make("far", "duplo_2x2", (0, 0, 0)), locked=False, pos_m=[1.2, 0.0, 0.01])
     res = pick(Privileged(world), "far")
     assert not res.ok and "reach" in res.reason
+    assert res.discard  # beyond reach_max_m: the runner takes it away, the feeder supplies a fresh one
 
 
 def test_lifting_a_locked_brick_pulls_it_off_against_the_clutch(world):
@@ -56,3 +59,4 @@ def test_pick_refuses_a_brick_that_is_not_upright(world):
     res = pick(Privileged(world), "t", PickConfig(), np.random.default_rng(0))
     assert not res.ok and "not upright" in res.reason and res.cycles == 0  # refused before any motion
     assert world.held is None
+    assert res.discard  # a fallen brick is discarded, not grasped skewed
