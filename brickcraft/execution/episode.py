@@ -66,11 +66,13 @@ class EpisodeRun:
     index: int = 1
     done: bool = False
     step: StepRun | None = None
+    #: False: the perception only grounds and tracks (the policy's manual); ground truth alone decides the retries
+    verify: bool = True
 
 
 def start_episode(world, plan, policy, cfg: ExecConfig | None = None, seed: int = 0,
                   on_cycle: Callable | None = None, on_step: Callable | None = None,
-                  perception=None) -> EpisodeRun:
+                  perception=None, verify: bool = True) -> EpisodeRun:
     """The episode before its second plan step: the first brick placed by hand (arguments as :func:`execute_plan`)."""
     cfg = cfg or ExecConfig()
     log = PrivilegeLog(world)
@@ -84,13 +86,13 @@ def start_episode(world, plan, policy, cfg: ExecConfig | None = None, seed: int 
     results = [StepResult(first.step_id, first.tgt.id, True, None, 1, 0, 0)]
     best = correct_count(world.engaged(), design, squares)
     return EpisodeRun(world, plan, policy, cfg, int(seed), log, rng, t0, design, squares, results, best, on_cycle,
-                      on_step, perception, 1, len(plan.steps) <= 1)
+                      on_step, perception, 1, len(plan.steps) <= 1, verify=verify)
 
 
 def begin_step(ep: EpisodeRun) -> StepRun:
     """The state of the episode's next plan step, before its first attempt."""
     ep.step = start_step(ep.world, ep.plan.steps[ep.index], ep.policy, ep.cfg, ep.rng, ep.on_cycle,
-                         perception=ep.perception, privilege=ep.log)
+                         perception=ep.perception, privilege=ep.log, verify=ep.verify)
     return ep.step
 
 
@@ -118,7 +120,7 @@ def episode_result(ep: EpisodeRun) -> EpisodeResult:
 
 def execute_plan(world, plan, policy, cfg: ExecConfig | None = None, seed: int = 0,
                  on_cycle: Callable | None = None, on_step: Callable | None = None,
-                 perception=None) -> EpisodeResult:
+                 perception=None, verify: bool = True) -> EpisodeResult:
     """Execute a plan: the first brick placed by hand, then pick -> assembly skill -> check -> next.
 
     Completion rate = the largest count of bricks engaged at their designed pose at any step boundary / total.
@@ -126,7 +128,7 @@ def execute_plan(world, plan, policy, cfg: ExecConfig | None = None, seed: int =
     (:func:`start_episode`, :func:`begin_step`, :func:`end_step`, :func:`episode_result`) back the loop nodes of
     the node recipe (:mod:`brickcraft.execution.stages`).
     """
-    ep = start_episode(world, plan, policy, cfg, seed, on_cycle, on_step, perception)
+    ep = start_episode(world, plan, policy, cfg, seed, on_cycle, on_step, perception, verify)
     while not ep.done:
         run = begin_step(ep)
         end_step(ep, run_step_run(run))

@@ -16,7 +16,7 @@ from brickcraft.bricks.model import Structure
 from brickcraft.execution.cases import SkillCase, as_skill_case
 from brickcraft.execution.episode import EpisodeResult, execute_plan
 from brickcraft.execution.step import ExecConfig
-from brickcraft.execution.trial import SkillTrialResult, run_skill_trial
+from brickcraft.execution.trial import SkillTrialResult, run_skill_trial, trial_perception
 from brickcraft.reasoning.plan import AssemblyPlan
 from brickcraft.sim.build import build_world  # the one place execution builds a live world
 from brickcraft.sim.config import WorldConfig
@@ -95,9 +95,21 @@ class EpisodeJob:
 
     def run_in(self, world, policy: Any, on_cycle: Callable | None = None,
                on_step: Callable | None = None, perception: Any = None) -> EpisodeResult:
-        """Run the episode in ``world`` (already built from :meth:`scene`) with ``policy`` and the hooks."""
-        return execute_plan(world, self.plan, policy, self.exec, self.seed, on_cycle=on_cycle, on_step=on_step,
-                            perception=perception)
+        """Run the episode in ``world`` (already built from :meth:`scene`) with ``policy`` and the hooks.
+
+        Without a ``perception`` pipeline, a policy that reads the situated manual gets the grounding-and-tracking
+        pipeline of its own settings (as a single-step trial does); ground truth then decides the retries.
+        """
+        if perception is not None:
+            return execute_plan(world, self.plan, policy, self.exec, self.seed, on_cycle=on_cycle, on_step=on_step,
+                                perception=perception)
+        pp = trial_perception(policy)
+        try:
+            return execute_plan(world, self.plan, policy, self.exec, self.seed, on_cycle=on_cycle, on_step=on_step,
+                                perception=pp, verify=False)
+        finally:
+            if pp is not None:
+                pp.close()
 
 
 Job = SkillTrialJob | EpisodeJob
