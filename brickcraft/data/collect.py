@@ -1,7 +1,8 @@
 """Demonstration collection: the scripted expert on seeded single-step trials, recorded into an EpisodeStore.
 
 Each demonstration is one single-step trial as ``brickcraft.execution.trial.run_skill_trial`` runs it (the base
-structure built, the target held above, the expert placing it), in a world reset from the trial seed
+structure built, the target held at the recording's ``start``: above the target or at a staging pose drawn from
+the seed, the expert placing it), in a world reset from the trial seed
 (placement, camera jitter, light, distractors), with waypoint noise from the same seed. Episode numbers and
 seeds depend only on (seed, case order, repetition), so a resumed or parallel collection records the same data.
 The recording settings (:func:`recording_settings`) go into the store's ``meta.json``; a collection resumed with
@@ -79,11 +80,11 @@ def plan_demo_jobs(cases: Sequence[Any], n_per_case: int | Sequence[int], seed: 
 def demo_job(job: DemoJob) -> SkillTrialJob:
     """The single-step trial a demonstration records: world, trial and expert configs from its settings."""
     s = job.settings
-    world = WorldConfig(workspace_size=s.image_size, wrist_size=s.image_size)
+    world = WorldConfig(workspace_size=s.image_size, wrist_size=s.image_size, hi_factor=s.zoom or 3)
     scripted = ScriptedConfig(noise_xy_mm=s.noise_xy_mm, noise_z_mm=s.noise_z_mm, noise_yaw_deg=s.noise_yaw_deg,
                               align_noise_mm=s.align_noise_mm, dart_xy_mm=s.dart_xy_mm)
     return SkillTrialJob(job.case, job.seed, world, TrialConfig() if s.randomize else TrialConfig.fixed(), scripted,
-                         ExecConfig(retries=0, max_cycles=s.max_cycles))
+                         ExecConfig(retries=0, max_cycles=s.max_cycles), start=s.start)
 
 
 def record_demo(job: DemoJob, store: EpisodeStore | None = None) -> dict:
@@ -101,7 +102,8 @@ def record_demo(job: DemoJob, store: EpisodeStore | None = None) -> dict:
     step = job.case.plan_step()
     t0 = time.perf_counter()
     rec = EpisodeRecorder()
-    r = run_job(trial, RecordingPolicy(ScriptedExpert(trial.scripted, job.seed), rec, masks=s.masks))
+    r = run_job(trial, RecordingPolicy(ScriptedExpert(trial.scripted, job.seed), rec, masks=s.masks, zoom=s.zoom,
+                                       seed=job.seed))
     wall = time.perf_counter() - t0
     if len(rec) == 0:
         raise RuntimeError(f"demo {job.episode} ({job.case.name}, seed {job.seed}): the expert ran no cycle "
@@ -110,7 +112,8 @@ def record_demo(job: DemoJob, store: EpisodeStore | None = None) -> dict:
     info = {"case": job.case.name, "case_file": job.case_file, "structure": job.case.base.name,
             "ref_id": step.ref.id if step.ref is not None else None, "target_id": step.tgt.id,
             "skill": job.case.skill, "split": job.case.split, "seed": job.seed, "success": bool(r.success),
-            "failure": r.failure, "cycles": int(r.cycles), "wall_s": round(wall, 3)}
+            "failure": r.failure, "cycles": int(r.cycles), "wall_s": round(wall, 3), "start": r.start,
+            "start_to_target_xy_m": r.start_to_target_xy_m}
     return rec.finalize(store, job.episode, tau, info)
 
 

@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from brickcraft.data.store import EpisodeStore
+from brickcraft.skills.zoom import DEFAULT_SIZE, mask_centroid_px, noisy_centre, zoom_crop
 
 _OBJ_MASK = (1 << 24) - 1
 
@@ -50,7 +51,7 @@ class EpisodeRecorder:
         self._steps = {}
 
     def add(self, frames: dict[str, Any], proprio: Any, action: Any,
-            masks: dict[str, np.ndarray] | None = None) -> None:
+            masks: dict[str, np.ndarray] | None = None, extra: dict[str, np.ndarray] | None = None) -> None:
         """Record one cycle.
 
         Args:
@@ -58,6 +59,7 @@ class EpisodeRecorder:
             proprio: a ``brickcraft.sim.world.Proprio`` or ``float[11]`` (ee_pos_m, ee_quat_xyzw, gripper_m, force_n).
             action: a ``brickcraft.sim.world.Action`` or ``float[5]`` (pos_m xyz, yaw_rad, gripper).
             masks: optional ``mask_ref`` / ``mask_str`` / ``mask_grip`` / ``mask_tgt`` bool[H,W].
+            extra: more per-step arrays by key (e.g. ``zoom_rgb`` uint8[H,W,3]).
         """
         ws, wr = self.views
         missing = [v for v in self.views if v not in frames]
@@ -72,6 +74,8 @@ class EpisodeRecorder:
                "ee_pos_m": p[:3], "gripper": p[7], "wrist_force_n": p[8:11]}
         if masks:
             row.update({k: np.asarray(v, dtype=bool) for k, v in masks.items()})
+        if extra:
+            row.update({k: np.asarray(v) for k, v in extra.items()})
         if self._steps and set(row) != set(self._steps):
             raise ValueError(f"EpisodeRecorder.add: fields changed mid-episode: {sorted(row)} vs {sorted(self._steps)}")
         for k, v in row.items():
@@ -99,14 +103,24 @@ class RecordingPolicy:
         policy: the wrapped policy (``reset(ctx, obs[, privileged])``, ``act(obs)``, ``done``, optional ``phase``).
         recorder: where cycles go.
         masks: record ground-truth masks from the workspace segmentation buffer.
+        zoom: record ``zoom_rgb`` too, the crop of view ``workspace_hi`` (``zoom`` x the workspace resolution)
+            centred on the reference (:mod:`brickcraft.skills.zoom`): here the ground-truth reference mask's
+            centroid in the first frame plus N(0, ``zoom_noise_px``); 0 = no zoom view.
+        seed: seeds that centring noise.
     """
 
-    def __init__(self, policy: Any, recorder: EpisodeRecorder, masks: bool = True) -> None:
+    def __init__(self, policy: Any, recorder: EpisodeRecorder, masks: bool = True, zoom: int = 0,
+                 seed: int = 0, zoom_noise_px: float = 1.0) -> None:
         self.policy = policy
         self.recorder = recorder
         self.masks = masks
-        self.views = tuple(dict.fromkeys((*recorder.views, *getattr(policy, "views", ()))))
+        self.zoom = int(zoom)
+        self.zoom_noise_px = float(zoom_noise_px)
+        self.rng = np.random.default_rng(seed)
+        hi = ("workspace_hi",) if self.zoom else ()
+        self.views = tuple(dict.fromkeys((*recorder.views, *getattr(policy, "views", ()), *hi)))
         self._ids: dict[str, list] = {}
+        self._centre: np.ndarray | None = None
 
     @property
     def done(self) -> bool:
@@ -130,6 +144,14 @@ class RecordingPolicy:
                      "mask_str": [b[x.id] for x in step.before if x.id in b],
                      "mask_grip": [world.robot.body],
                      "mask_tgt": [b.get(step.tgt.id)]}
+        self._centre = None
+        if self.zoom:
+            frame = obs.frames[self.recorder.views[0]]
+            ref = body_mask(frame.seg, self._ids["mask_ref"])
+            c = mask_centroid_px(ref)
+            if c is None:  # the reference is hidden: the image centre (the policy has no better guess either)
+                c = np.array([frame.rgb.shape[1] / 2.0, frame.rgb.shape[0] / 2.0])
+            self._centre = noisy_centre(c, self.rng, self.zoom_noise_px)
 
     def act(self, obs):
         action = self.policy.act(obs)
@@ -140,5 +162,8 @@ class RecordingPolicy:
             masks["mask_ref"] &= masks["mask_str"]
         # a DART expert executes a perturbed action but labels the planned one: record the label
         label = getattr(self.policy, "label", None)
-        self.recorder.add(obs.frames, obs.proprio, label if label is not None else action, masks)
+        extra = None
+        if self.zoom:
+            extra = {"zoom_rgb": zoom_crop(obs.frames["workspace_hi"].rgb, self._centre, self.zoom, DEFAULT_SIZE)}
+        self.recorder.add(obs.frames, obs.proprio, label if label is not None else action, masks, extra)
         return action

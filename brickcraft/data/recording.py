@@ -23,6 +23,11 @@ class DemoSettings:
         masks: record ground-truth masks.
         dart_xy_mm: DART-style executed x/y perturbation during the descent (``ScriptedConfig.dart_xy_mm``;
             the recorded action is the unperturbed one).
+        zoom: also record ``zoom_rgb``, the reference-centred crop of the workspace camera rendered at ``zoom`` x
+            its resolution (:mod:`brickcraft.skills.zoom`); 0 = none (stores recorded before this field).
+        start: where the held brick starts (``brickcraft.execution.trial.STARTS``): ``held`` above the target
+            (the old protocol; the default of stores recorded before this field) or ``staging``, a staging pose
+            drawn from the trial seed independently of the target (issue #15).
     """
 
     image_size: int = 96
@@ -34,6 +39,12 @@ class DemoSettings:
     align_noise_mm: float = 0.3
     masks: bool = True
     dart_xy_mm: float = 0.0
+    start: str = "held"
+    zoom: int = 0
+
+    def __post_init__(self) -> None:
+        if self.start not in ("held", "staging"):
+            raise ValueError(f"demonstrations: start must be 'held' or 'staging', got {self.start!r}")
 
 
 #: The demonstrating policy, recorded with the settings (the scripted expert is the only one collection runs).

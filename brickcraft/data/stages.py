@@ -25,6 +25,7 @@ from brickcraft.data.train import TrainSettings, train_from_store
 from brickcraft.engine.codec import CodecError, register_codec
 from brickcraft.engine.stage import Stage, register
 from brickcraft.execution.cases import seen_cases
+from brickcraft.execution.staging import distance_summary
 
 
 def _decode_store(v: Any) -> EpisodeStore:
@@ -145,8 +146,10 @@ class CollectSummaryStage(Stage):
                                if entries else 0.0,
                                "demos/steps": int(sum(e["steps"] for e in entries)),
                                "demos/episodes_per_min_per_process": round(_rate(entries), 2),
-                               # the scripted demonstrator, the held start and the ground-truth masks are privileged
+                               # the scripted demonstrator and the ground-truth masks are privileged (and the held start, where used)
                                "privileged": 1}
+        m.update(distance_summary(e["start_to_target_xy_m"] for e in entries
+                                  if e.get("start_to_target_xy_m") is not None))
         for skill in sorted({e["skill"] for e in entries}):
             es = [e for e in entries if e["skill"] == skill]
             m[f"demos/{skill}/episodes"] = len(es)

@@ -46,6 +46,8 @@ FPS = 10
 STEP_FIELDS: dict[str, tuple[str, tuple, str, str]] = {
     "ws_rgb": ("uint8", ("H", "W", 3), "", "workspace camera RGB, observed before the action"),
     "wrist_rgb": ("uint8", ("Hw", "Ww", 3), "", "wrist camera RGB"),
+    "zoom_rgb": ("uint8", ("H", "W", 3), "", "optional: the workspace camera at `zoom` x resolution, cropped "
+                 "around the reference (skills.zoom; the recording's `zoom` setting)"),
     "proprio": ("float32", (11,), "m, quat xyzw, m, N",
                 "ee_pos_m(3), ee_quat_xyzw(4), gripper_opening_m(1), wrist_force_n(3)"),
     "action": ("float32", (5,), "m, rad, 0..1", "commanded grasp point xyz (world), yaw, gripper (1 = closed)"),
@@ -421,7 +423,8 @@ class EpisodeStore:
         return h.hexdigest()
 
     def as_training_dataset(self, skill: str | Iterable[str] | None = None, split: str | Iterable[str] | None = None,
-                            workspace: str = "manual_dim", goal: bool | str = False, success_only: bool = True):
+                            workspace: str = "manual_dim", goal: bool | str = False, success_only: bool = True,
+                            per_skill: int = 0, zoom: bool = False):
         """The episodes as the diffusion trainer's ``EpisodeDataset``.
 
         Args:
@@ -432,6 +435,9 @@ class EpisodeStore:
                 layer, the first one present when ``workspace`` is raw); ``"real"`` the episode's last workspace
                 frame; ``"mix"`` rendered for even, real for odd episode numbers (GI-DP's training mix).
             success_only: drop failed demonstrations.
+            per_skill: keep at most this many episodes per skill, evenly spaced over that skill's episodes in
+                episode order (so over all its structures; the data-scaling rows); 0 = all.
+            zoom: add the recorded ``zoom_rgb`` view (a store recorded with ``zoom`` > 0; StoreError otherwise).
         """
         from brickcraft.skills.diffusion.dataset import EpisodeDataset
 
@@ -452,9 +458,13 @@ class EpisodeStore:
         if not refs:
             raise StoreError(f"{self.root}: no episodes match skill={skill!r} split={split!r} "
                              f"success_only={success_only} layer={layer!r}")
+        if per_skill < 0:
+            raise StoreError(f"as_training_dataset: per_skill must be >= 0, got {per_skill}")
+        if per_skill:
+            refs = subsample_per_skill(refs, int(per_skill))
         eps = []
         for r in refs:
-            a = r.load(("ws_rgb", "wrist_rgb", "proprio", "action", "tau"))
+            a = r.load(("ws_rgb", "wrist_rgb", "proprio", "action", "tau") + (("zoom_rgb",) if zoom else ()))
             if layer is not None:
                 a["ws_rgb_raw"] = a["ws_rgb"]
                 a["ws_rgb"] = r.load((), [layer])["manual_rgb"]
@@ -465,3 +475,15 @@ class EpisodeStore:
             a.pop("ws_rgb_raw", None)
             eps.append(a)
         return EpisodeDataset(eps)
+
+
+def subsample_per_skill(refs: list, n: int) -> list:
+    """At most ``n`` of ``refs`` per ``info["skill"]``, evenly spaced in episode order (the order kept)."""
+    by: dict[str, list] = {}
+    for r in sorted(refs, key=lambda r: r.episode):
+        by.setdefault(str(r.info.get("skill", "")), []).append(r)
+    keep = set()
+    for rs in by.values():
+        idx = np.unique(np.linspace(0, len(rs) - 1, min(n, len(rs))).round().astype(int))
+        keep.update(rs[i].episode for i in idx)
+    return [r for r in refs if r.episode in keep]

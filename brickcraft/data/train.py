@@ -33,6 +33,8 @@ class TrainSettings:
         goal: GI-DP goal images: ``mix`` (rendered for even, real for odd episodes, as the paper) |
             ``rendered`` | ``real``.
         skills: skills to train on ([] = all).
+        per_skill: train on at most this many demonstrations per skill, evenly spaced over the store's (the
+            data-scaling rows); 0 = all.
         split: demonstration split.
         steps, batch_size, lr, warmup_steps, grad_clip: optimisation (``TrainConfig``).
         checkpoint_every, plot_every: periodic ``checkpoints/latest.pt`` / ``loss_curve.png``.
@@ -50,6 +52,7 @@ class TrainSettings:
     overlay: str = "dim"
     goal: str = "mix"
     skills: list = field(default_factory=list)
+    per_skill: int = 0
     split: str = "seen"
     steps: int = 20000
     batch_size: int = 64
@@ -90,15 +93,17 @@ def command_line() -> str:
     return " ".join(shlex.quote(a) for a in argv)
 
 
-def load_dataset(store: Any, s: TrainSettings, variant: str):
-    """The store's episodes as an ``EpisodeDataset`` for ``variant`` (``brickcraft`` | ``gi_dp``)."""
+def load_dataset(store: Any, s: TrainSettings, variant: str, zoom: bool = False):
+    """The store's episodes as an ``EpisodeDataset`` for ``variant`` (``brickcraft`` | ``gi_dp``); ``zoom``: with
+    the recorded ``zoom_rgb`` view (a ``use_zoom`` policy)."""
     skills = list(s.skills) or None
     s.overlay = s.overlay.removeprefix("overlay.")  # a style name or the overlay group's stage name
     if variant == "gi_dp":
-        return store.as_training_dataset(skills, s.split, workspace="raw", goal=s.goal)
+        return store.as_training_dataset(skills, s.split, workspace="raw", goal=s.goal, per_skill=s.per_skill)
     if s.overlay not in ("dim", "bbox"):
         raise ValueError(f"train: overlay must be 'dim' or 'bbox', got {s.overlay!r}")
-    return store.as_training_dataset(skills, s.split, workspace=f"manual_{s.overlay}")
+    return store.as_training_dataset(skills, s.split, workspace=f"manual_{s.overlay}", per_skill=s.per_skill,
+                                     zoom=zoom)
 
 
 def train_from_store(store: Any, s: TrainSettings, out_dir: str | Path, seed: int = 0,
@@ -124,7 +129,7 @@ def train_from_store(store: Any, s: TrainSettings, out_dir: str | Path, seed: in
     out = Path(out_dir)
     cfg = expected_policy_config(s.preset, s.policy)
     cfg.seed = int(seed)
-    dataset = load_dataset(store, s, cfg.variant)
+    dataset = load_dataset(store, s, cfg.variant, zoom=bool(cfg.use_zoom))
     tc = TrainConfig(steps=s.steps, batch_size=s.batch_size, lr=s.lr, warmup_steps=s.warmup_steps,
                      grad_clip=s.grad_clip, seed=int(seed), checkpoint_every=s.checkpoint_every,
                      plot_every=s.plot_every, num_threads=s.num_threads)
@@ -135,7 +140,8 @@ def train_from_store(store: Any, s: TrainSettings, out_dir: str | Path, seed: in
     info = {"command": command if command is not None else command_line(), "seed": int(seed),
             "preset": s.preset, "overlay": s.overlay if cfg.variant == "brickcraft" else "",
             "goal": s.goal if cfg.variant == "gi_dp" else "", "store": str(getattr(store, "root", store)),
-            "skills": list(s.skills), "split": s.split, "num_episodes": len(dataset)}
+            "skills": list(s.skills), "per_skill": int(s.per_skill), "split": s.split,
+            "num_episodes": len(dataset)}
     _patch_extra(policy, info)
     hook = None
     if s.rollouts > 0:

@@ -18,6 +18,8 @@ class WorldConfig:
     workspace_size: int = 96
     wrist_size: int = 96
     wrist_fov_deg: float = 70.0
+    #: the ``workspace_hi`` view: the workspace camera at this many times its resolution (the zoom view's source)
+    hi_factor: int = 3
     renderer: str = "tiny"
     #: ``low``: decimated robot visual meshes and a lighter baseplate visual mesh (see docs/sim.md, Speed);
     #: ``full``: the stock Panda visual meshes and the plate's collision mesh as its visual. Physics is identical.

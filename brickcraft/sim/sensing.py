@@ -59,13 +59,16 @@ class Sensing:
                            width=self.cfg.wrist_size, height=self.cfg.wrist_size, near_m=0.01, far_m=1.5)
 
     def render(self, view: str = "workspace") -> Frame:
-        """Render one view: ``workspace`` or ``wrist`` (the frame's ``seg`` buffer is privileged)."""
+        """Render one view: ``workspace``, ``wrist`` or ``workspace_hi`` (the frame's ``seg`` buffer is privileged)."""
         if view == "workspace":
             cam = self.camera
         elif view == "wrist":
             cam = self.wrist_camera()
+        elif view == "workspace_hi":  # the same camera at hi_factor x the resolution (the zoom view's source)
+            f = int(self.cfg.hi_factor)
+            cam = self.camera.resized(self.camera.width * f, self.camera.height * f)
         else:
-            raise ValueError(f"unknown view {view!r} (workspace, wrist)")
+            raise ValueError(f"unknown view {view!r} (workspace, wrist, workspace_hi)")
         return cam.render(self.cid, self._renderer, self.lighting)
 
     def observe(self, t: int, views=("workspace", "wrist")) -> Observation:

@@ -5,6 +5,7 @@ policy: {}             # nested overrides of the preset, e.g. {unet: {down_dims:
 overlay: dim           # BrickCraft trains on the manual_<overlay> layer (dim | bbox)
 goal: mix              # GI-DP goal images: mix (rendered even / real odd episodes) | rendered | real
 skills: []             # [] = all skills in the store
+per_skill: 0           # at most this many demonstrations per skill, evenly spaced (data-scaling rows); 0 = all
 split: seen
 steps: 20000
 batch_size: 64

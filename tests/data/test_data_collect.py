@@ -57,6 +57,17 @@ def test_recorded_episode_fields(collected):
     # the commanded gripper closes then opens (release at the end); the arm moves
     assert a["action"][0, 4] == 1.0 and a["action"][-1, 4] == 0.0
     assert np.ptp(a["ee_pos_m"][:, 2]) > 0.01
+    # the recipe's defaults (issue 15): a staging start, its distance recorded, and the zoom view
+    assert e["start"] == "staging" and e["start_to_target_xy_m"] > 0.0
+    assert result.metrics["start_to_target_xy_m/median"] == pytest.approx(e["start_to_target_xy_m"])
+    z = a["zoom_rgb"]
+    assert z.shape == (t, 96, 96, 3) and z.dtype == np.uint8
+    # centred on the reference: its colour fills the crop's centre far more than the 96-px frame's
+    ref_rgb = a["ws_rgb"][0][a["mask_ref"][0]].astype(float).mean(axis=0)
+    centre = z[0, 40:56, 40:56].reshape(-1, 3).astype(float)
+    frame = a["ws_rgb"][0].reshape(-1, 3).astype(float)
+    near = lambda px: float(np.mean(np.linalg.norm(px - ref_rgb, axis=1) < 40))  # noqa: E731
+    assert near(centre) > 0.5 and near(centre) > 5 * near(frame)
 
 
 def test_resume_skips_done_and_same_seed_same_data(collected, tmp_path):
@@ -67,7 +78,8 @@ def test_resume_skips_done_and_same_seed_same_data(collected, tmp_path):
     assert again.metrics["demos/new"] == 0 and again.metrics["collect/already_done"] == 1
     assert EpisodeStore(tmp / "ds").digest() == before
     # recording the same job into a fresh store gives the same arrays
-    job = plan_demo_jobs([seen_cases(EVAL, ["stack_offset"])[0][0]], 1, 0, tmp_path / "other", DemoSettings())[0]
+    job = plan_demo_jobs([seen_cases(EVAL, ["stack_offset"])[0][0]], 1, 0, tmp_path / "other",
+                         DemoSettings(start="staging", zoom=3))[0]  # the recipe's settings
     e2 = record_demo(job)
     a1 = store.episodes()[0].load(["action", "ws_rgb"])
     a2 = EpisodeStore(tmp_path / "other").episodes()[0].load(["action", "ws_rgb"])

@@ -302,3 +302,15 @@ def test_a_store_from_before_the_recording_field_is_checked_against_its_creator_
     EpisodeStore.create(root, (8, 8), recording=recording_settings(DemoSettings(image_size=8)))
     with pytest.raises(StoreError, match="masks: stored True, asked False"):
         EpisodeStore.create(root, (8, 8), recording=recording_settings(DemoSettings(image_size=8, masks=False)))
+
+
+def test_per_skill_subsample_is_even_over_each_skill_and_keeps_order():
+    from types import SimpleNamespace
+
+    from brickcraft.data.store import subsample_per_skill
+
+    refs = [SimpleNamespace(episode=e, info={"skill": "stack" if e < 1000 else "beside"})
+            for e in [*range(10), *range(1000, 1004)]]
+    kept = [r.episode for r in subsample_per_skill(refs, 3)]
+    assert kept == [0, 4, 9, 1000, 1002, 1003] or kept == [0, 4, 9, 1000, 1001, 1003]
+    assert [r.episode for r in subsample_per_skill(refs, 50)] == [r.episode for r in refs]

@@ -65,6 +65,8 @@ def _random_batch(cfg: DiffusionPolicyConfig, b: int, rng: np.random.Generator) 
              "tau": np.tile([2, 0, 0, 0, 1, 0], (b, 1))}
     if cfg.use_goal:
         batch["goal_rgb"] = rng.integers(0, 256, (b, px, px, 3), dtype=np.uint8)
+    if getattr(cfg, "use_zoom", False):
+        batch["zoom_rgb"] = rng.integers(0, 256, (b, to, px, px, 3), dtype=np.uint8)
     return batch
 
 

@@ -91,7 +91,8 @@ def load_checkpoint(path: str | Path, expect_config: DiffusionPolicyConfig | dic
     stored = payload["config"]
     if expect_config is not None:
         expected = expect_config if isinstance(expect_config, dict) else config_to_dict(expect_config)
-        diff = config_diff(stored, expected)
+        # a field added after the checkpoint was written takes its default (how that checkpoint was trained)
+        diff = config_diff(config_to_dict(config_from_dict(DiffusionPolicyConfig, stored)), expected)
         if diff:
             raise CheckpointConfigMismatch(path, diff)
     if signature(stored) != payload.get("config_signature"):

@@ -93,9 +93,11 @@ class ObservationConditioner(nn.Module):
         self.cfg = cfg
         self.ws_encoder = ImageEncoder(cfg.encoder) if cfg.use_workspace else None
         self.wrist_encoder = ImageEncoder(cfg.encoder)
+        self.zoom_encoder = ImageEncoder(cfg.encoder) if getattr(cfg, "use_zoom", False) else None
         self.goal_encoder = ImageEncoder(cfg.encoder) if cfg.use_goal else None
         self.tau_encoder = TauEncoder(cfg.tau) if cfg.use_tau else None
-        per_step = cfg.encoder.feature_dim * (2 if cfg.use_workspace else 1) + cfg.proprio_dim
+        views = 1 + int(bool(cfg.use_workspace)) + int(self.zoom_encoder is not None)
+        per_step = cfg.encoder.feature_dim * views + cfg.proprio_dim
         self.cond_dim = per_step * cfg.obs_horizon
         if self.tau_encoder is not None:
             self.cond_dim += self.tau_encoder.out_dim
@@ -114,6 +116,10 @@ class ObservationConditioner(nn.Module):
         if self.ws_encoder is not None:
             feats.append(self._encode_steps(self.ws_encoder, obs, "ws_rgb", b, generator))
         feats.append(self._encode_steps(self.wrist_encoder, obs, "wrist_rgb", b, generator))
+        if self.zoom_encoder is not None:
+            if "zoom_rgb" not in obs:
+                raise KeyError("use_zoom needs obs['zoom_rgb'] (uint8[To, H, W, 3] per sample)")
+            feats.append(self._encode_steps(self.zoom_encoder, obs, "zoom_rgb", b, generator))
         feats.append(proprio.float())
         cond = [torch.cat(feats, dim=-1).reshape(b, -1)]
         if self.tau_encoder is not None:

@@ -122,6 +122,8 @@ class DiffusionPolicyConfig:
         variant: ``brickcraft`` (tau + situated manual) or ``gi_dp`` (goal image, no tau; the workspace view
             is then the raw camera frame, not a situated manual).
         use_workspace: feed the workspace view (the situated manual for ``brickcraft``).
+        use_zoom: also feed ``zoom_rgb``, a high-resolution crop of the workspace camera centred on the grounded
+            reference (its own encoder; :mod:`brickcraft.skills.zoom`). Needs the situated manual (``brickcraft``).
         obs_horizon: observation steps in the condition.
         pred_horizon: predicted action steps.
         action_horizon: executed action steps (``predict_action`` returns this many).
@@ -136,6 +138,7 @@ class DiffusionPolicyConfig:
 
     variant: str = "brickcraft"
     use_workspace: bool = True
+    use_zoom: bool = False
     obs_horizon: int = 2
     pred_horizon: int = 16
     action_horizon: int = 8
@@ -196,6 +199,8 @@ class DiffusionPolicyConfig:
                              f"got {self.scheduler.beta_schedule!r}")
         if not 1 <= self.scheduler.num_inference_steps <= self.scheduler.num_train_steps:
             raise ValueError("scheduler.num_inference_steps must be in [1, num_train_steps]")
+        if self.use_zoom and self.variant != "brickcraft":
+            raise ValueError("use_zoom needs variant 'brickcraft' (the crop is centred on the grounded reference)")
         if not self.use_workspace and self.variant == "brickcraft":
             raise ValueError("variant 'brickcraft' needs use_workspace=True "
                              "(the situated manual is its workspace view)")
@@ -214,16 +219,25 @@ def resnet18_config(**overrides: Any) -> DiffusionPolicyConfig:
     return cfg.validate()
 
 
-PRESETS = ("small", "resnet18", "gi_dp", "gi_dp_resnet18")
+def small_zoom_config(**overrides: Any) -> DiffusionPolicyConfig:
+    """``small`` plus the zoom view: a 3x crop of the workspace camera centred on the grounded reference."""
+    overrides.setdefault("use_zoom", True)
+    return small_config(**overrides)
+
+
+PRESETS = ("small", "small_zoom", "resnet18", "gi_dp", "gi_dp_resnet18")
 
 
 def preset_config(name: str, **overrides: Any) -> DiffusionPolicyConfig:
-    """Named configs for recipes: ``small`` (BrickCraft, CPU default), ``resnet18`` (BrickCraft, paper encoder),
+    """Named configs for recipes: ``small`` (BrickCraft), ``small_zoom`` (BrickCraft with the zoom view, the CPU
+    default since issue 15), ``resnet18`` (BrickCraft, paper encoder),
     ``gi_dp`` / ``gi_dp_resnet18`` (the goal-image baseline with either encoder)."""
     if name not in PRESETS:
         raise ValueError(f"unknown policy preset {name!r}; expected one of {PRESETS}")
     if name.startswith("gi_dp"):
         overrides.setdefault("variant", "gi_dp")
+    if name == "small_zoom":
+        return small_zoom_config(**overrides)
     return resnet18_config(**overrides) if name.endswith("resnet18") else small_config(**overrides)
 
 

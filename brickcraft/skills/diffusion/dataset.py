@@ -10,6 +10,7 @@ key             dtype / shape           meaning
 ``proprio``     ``float[T, 11]``        ee_pos_m(3), ee_quat_xyzw(4), gripper(1), wrist_force_N(3)
 ``action``      ``float[T, 5]``         commanded ee_pos_m(3), yaw_rad(1), gripper(1) at step t
 ``tau``         ``int[6]``              tx, ty, tz, ttheta, ref_is_2x4, tgt_is_2x4
+``zoom_rgb``    ``uint8[T, H, W, 3]``   optional: 3x crop of the workspace camera around the reference (use_zoom)
 ``goal_rgb``    ``uint8[H, W, 3]``      optional: rendered goal image of the step (gi_dp)
 ==============  ======================  ===========================================================
 """
@@ -35,7 +36,9 @@ def _check_episode(i: int, ep: dict[str, Any]) -> None:
     t = len(ep["action"])
     if t == 0:
         raise ValueError(f"episode {i}: empty (0 steps)")
-    for key in ("ws_rgb", "wrist_rgb"):
+    for key in ("ws_rgb", "wrist_rgb", "zoom_rgb"):
+        if key not in ep:
+            continue
         arr = ep[key]
         if arr.dtype != np.uint8 or arr.ndim != 4 or arr.shape[-1] != 3 or len(arr) != t:
             raise ValueError(f"episode {i}: {key} must be uint8[T={t}, H, W, 3], got {arr.dtype}{list(arr.shape)}")
@@ -100,8 +103,9 @@ class EpisodeDataset:
         out = []
         for ep in self.episodes:
             new = dict(ep)
-            for key in ("ws_rgb", "wrist_rgb"):
-                new[key] = resize_square_uint8(ep[key], size)
+            for key in ("ws_rgb", "wrist_rgb", "zoom_rgb"):
+                if key in ep:
+                    new[key] = resize_square_uint8(ep[key], size)
             if ep.get("goal_rgb") is not None:
                 new["goal_rgb"] = resize_square_uint8(ep["goal_rgb"][None], size)[0]
             out.append(new)
@@ -152,6 +156,8 @@ class SequenceSampler:
                "tau": np.asarray(ep["tau"], dtype=np.int64)}
         if ep.get("goal_rgb") is not None:
             out["goal_rgb"] = ep["goal_rgb"]
+        if "zoom_rgb" in ep:
+            out["zoom_rgb"] = ep["zoom_rgb"][obs_steps]
         return out
 
     def all_action_chunks(self) -> tuple[np.ndarray, np.ndarray]:

@@ -23,7 +23,7 @@ class ObservationHistory:
         self.obs_horizon = obs_horizon
         self.tau = None if tau is None else np.asarray(tau, dtype=np.int64)
         self.goal_rgb = goal_rgb
-        self._steps: deque[tuple[np.ndarray, np.ndarray, np.ndarray]] = deque(maxlen=obs_horizon)
+        self._steps: deque[tuple] = deque(maxlen=obs_horizon)
 
     def reset(self, tau: Any = None, goal_rgb: np.ndarray | None = None) -> None:
         """Forget the frames (new skill execution); optionally set a new tau / goal."""
@@ -33,9 +33,10 @@ class ObservationHistory:
         if goal_rgb is not None:
             self.goal_rgb = goal_rgb
 
-    def push(self, ws_rgb: np.ndarray, wrist_rgb: np.ndarray, proprio: np.ndarray) -> None:
-        """Add one step: ``uint8[H, W, 3]`` views and raw ``float[11]`` proprio."""
-        self._steps.append((ws_rgb, wrist_rgb, np.asarray(proprio, dtype=np.float64)))
+    def push(self, ws_rgb: np.ndarray, wrist_rgb: np.ndarray, proprio: np.ndarray,
+             zoom_rgb: np.ndarray | None = None) -> None:
+        """Add one step: ``uint8[H, W, 3]`` views, raw ``float[11]`` proprio and the optional zoom view."""
+        self._steps.append((ws_rgb, wrist_rgb, np.asarray(proprio, dtype=np.float64), zoom_rgb))
 
     def __len__(self) -> int:
         return len(self._steps)
@@ -49,6 +50,8 @@ class ObservationHistory:
         obs: dict[str, np.ndarray] = {"ws_rgb": np.stack([s[0] for s in steps]),
                                       "wrist_rgb": np.stack([s[1] for s in steps]),
                                       "proprio": np.stack([s[2] for s in steps])}
+        if all(s[3] is not None for s in steps):
+            obs["zoom_rgb"] = np.stack([s[3] for s in steps])
         if self.tau is not None:
             obs["tau"] = self.tau
         if self.goal_rgb is not None:

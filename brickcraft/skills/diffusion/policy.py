@@ -19,7 +19,7 @@ from .model import ConditionalUnet1D
 from .normalizer import MinMaxNormalizer
 from .scheduler import DDIMScheduler
 
-IMAGE_KEYS = ("ws_rgb", "wrist_rgb", "goal_rgb")
+IMAGE_KEYS = ("ws_rgb", "wrist_rgb", "zoom_rgb", "goal_rgb")
 
 
 class DiffusionPolicy(nn.Module):

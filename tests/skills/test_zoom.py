@@ -1,0 +1,116 @@
+"""The zoom view: the reference-centred high-resolution crop, its sim view, recording, and the policy path."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+sys.path.insert(0, str(Path(__file__).parent / "diffusion"))
+from diffusion_synth import IMG, synthetic_episode, tiny_config  # noqa: E402
+
+from brickcraft.skills.diffusion import DiffusionPolicy, EpisodeDataset, ObservationHistory  # noqa: E402
+from brickcraft.skills.diffusion.config import DiffusionPolicyConfig, preset_config  # noqa: E402
+from brickcraft.skills.zoom import mask_centroid_px, noisy_centre, zoom_crop  # noqa: E402
+
+
+def test_crop_is_centred_on_the_base_pixel_and_repeats_edges():
+    hi = np.zeros((30, 30, 3), np.uint8)
+    hi[:, :, 0] = np.arange(30)[None, :]  # column index in red
+    hi[:, :, 1] = np.arange(30)[:, None]  # row index in green
+    c = zoom_crop(hi, np.array([5.0, 4.0]), factor=3, size=6)  # base (5, 4) -> hi (15, 12)
+    assert c.shape == (6, 6, 3)
+    assert c[0, 0, 0] == 12 and c[0, -1, 0] == 17 and c[0, 0, 1] == 9 and c[-1, 0, 1] == 14
+    edge = zoom_crop(hi, np.array([0.0, 0.0]), factor=3, size=6)
+    assert edge[0, 0, 0] == 0 and edge[-1, -1, 0] == 2 and edge[-1, -1, 1] == 2  # rows/cols -3..2 clipped to 0..2
+    with pytest.raises(ValueError, match="uint8"):
+        zoom_crop(np.zeros((4, 4)), np.zeros(2))
+
+
+def test_centroid_and_noise():
+    m = np.zeros((10, 10), bool)
+    m[2:4, 6:8] = True
+    assert np.allclose(mask_centroid_px(m), [7.0, 3.0])
+    assert mask_centroid_px(np.zeros((3, 3), bool)) is None
+    a = noisy_centre(np.array([7.0, 3.0]), np.random.default_rng(0), 1.0)
+    assert not np.allclose(a, [7.0, 3.0]) and np.all(np.abs(a - [7, 3]) < 5)
+
+
+def test_zoom_preset_adds_an_encoder_and_only_for_brickcraft():
+    assert preset_config("small_zoom").use_zoom and not preset_config("small").use_zoom
+    with pytest.raises(ValueError, match="use_zoom needs variant 'brickcraft'"):
+        DiffusionPolicyConfig(variant="gi_dp", use_zoom=True).validate()
+
+
+def test_a_zoom_policy_trains_and_predicts_from_the_zoom_view():
+    torch.manual_seed(0)
+    eps = []
+    for i, tau in enumerate(([0, 0, 1, 0, 0, 0], [2, 0, 0, 0, 0, 0])):
+        ep = synthetic_episode(tau, steps=12, seed=i)
+        ep["zoom_rgb"] = np.random.default_rng(i).integers(0, 255, (12, IMG, IMG, 3), dtype=np.uint8)
+        eps.append(ep)
+    cfg = tiny_config(use_zoom=True)
+    pol = DiffusionPolicy(cfg)
+    plain = DiffusionPolicy(tiny_config())
+    assert pol.nets["obs"].cond_dim == plain.nets["obs"].cond_dim + cfg.encoder.feature_dim * cfg.obs_horizon
+    from brickcraft.skills.diffusion import TrainConfig, train_policy
+
+    import tempfile
+    with tempfile.TemporaryDirectory() as d:
+        train_policy(pol, EpisodeDataset(eps), TrainConfig(steps=2, batch_size=4, warmup_steps=1, plot_every=0,
+                                                           checkpoint_every=0), d)
+    h = ObservationHistory(cfg.obs_horizon, tau=eps[0]["tau"])
+    h.push(eps[0]["ws_rgb"][0], eps[0]["wrist_rgb"][0], eps[0]["proprio"][0], eps[0]["zoom_rgb"][0])
+    obs = h.observation()
+    assert obs["zoom_rgb"].shape == (2, IMG, IMG, 3)
+    assert pol.predict_action(obs, seed=0).shape == (cfg.action_horizon, cfg.action_dim)
+    del obs["zoom_rgb"]
+    with pytest.raises(KeyError, match="zoom_rgb"):
+        pol.predict_action(obs, seed=0)
+
+
+def test_world_renders_workspace_hi_as_the_same_camera_at_the_factor():
+    from brickcraft.execution.cases import seen_cases
+    from brickcraft.execution.jobs import SimConfig, open_world, skill_trial_specs
+
+    case, _ = seen_cases("designs/eval", ["stack"])[0]
+    world = open_world(skill_trial_specs([case], SimConfig(), 1, 0, start="staging")[0])
+    try:
+        lo, hi = world.render("workspace"), world.render("workspace_hi")
+        assert hi.rgb.shape == (lo.rgb.shape[0] * 3, lo.rgb.shape[1] * 3, 3)
+        assert hi.camera.eye_m == lo.camera.eye_m and hi.camera.target_m == lo.camera.target_m
+        small = hi.rgb.reshape(lo.rgb.shape[0], 3, lo.rgb.shape[1], 3, 3).mean(axis=(1, 3))
+        assert np.abs(small - lo.rgb.astype(float)).mean() < 25  # the same scene, finer
+    finally:
+        world.close()
+
+
+def test_learned_policy_with_zoom_asks_for_workspace_hi_and_needs_the_grounding_mask(tmp_path):
+    from types import SimpleNamespace
+
+    from brickcraft.perception.types import PerceptionError
+    from brickcraft.skills.learned import LearnedConfig, LearnedPolicy, expected_policy_config
+
+    tiny = {"encoder": {"resize": IMG, "crop": IMG, "shift_px": 2, "feature_dim": 16, "channels": [8, 16],
+                        "strides": [2, 2], "keypoints": 8},
+            "unet": {"down_dims": [16, 32], "kernel_size": 3, "n_groups": 4, "step_embed_dim": 16}}
+    pol = DiffusionPolicy(expected_policy_config("small_zoom", tiny))
+    learned = LearnedPolicy(pol, LearnedConfig(preset="small_zoom"))
+    assert learned.views == ("workspace", "wrist", "workspace_hi")
+    assert LearnedPolicy(DiffusionPolicy(expected_policy_config("small", tiny))).views == ("workspace", "wrist")
+    from brickcraft.execution.cases import seen_cases
+
+    step = seen_cases("designs/eval", ["stack"])[0][0].plan_step()
+    ctx = SimpleNamespace(step=step)
+    obs = SimpleNamespace(commanded=(np.zeros(3), 0.0), manual=SimpleNamespace(mask_ref=np.zeros((8, 8), bool)),
+                          proprio=None)
+    with pytest.raises(PerceptionError, match="no reference mask for step"):
+        learned.reset(ctx, obs)
+    m = np.zeros((8, 8), bool)
+    m[2:4, 2:4] = True
+    obs.manual.mask_ref = m
+    learned.reset(ctx, obs)
+    assert np.allclose(learned._zoom_centre, [3.0, 3.0])
