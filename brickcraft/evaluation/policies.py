@@ -44,6 +44,9 @@ def policy_label(stage: str, config: dict) -> str:
     parts = [Path(ckpt).name]
     if impl != "gi_dp" and config.get("overlay"):
         parts.append(f"overlay {str(config['overlay']).removeprefix('overlay.')}")
+    abl = config.get("ablations") or []
+    if abl:
+        parts.append("ablation " + "+".join(str(a) for a in ([abl] if isinstance(abl, str) else abl)))
     return f"{impl} ({', '.join(parts)})"
 
 

@@ -35,10 +35,16 @@ import numpy as np
 from brickcraft.perception.types import PerceptionError
 from brickcraft.paths import resolve_repo_path
 from brickcraft.sim.interface import Action, Observation, StepContext
+from brickcraft.skills.ablations import Ablations, check_ablations
 from brickcraft.skills.controller.policy import ControlledPolicy
 from brickcraft.skills.controller import (RuleContext, RulesConfig, SignalsConfig, build_controller, checked_value,
                                           coerce_nested)
 from brickcraft.skills.proprio import ProprioView
+from brickcraft.skills.zoom import DEFAULT_SIZE, mask_centroid_px, zoom_crop
+
+
+#: what the execution layer does with a picked brick before this skill (LearnedConfig.handover)
+HANDOVERS = ("staging", "above", "none")
 
 
 def default_manual_perception() -> dict[str, dict]:
@@ -87,7 +93,9 @@ class LearnedConfig:
             in ``stages/<group>/``) for ``segmentation``, ``alignment``, ``tracking`` and ``overlay`` (its stage is
             ``overlay.<overlay>``; give only its fields). The defaults are the ones augmentation made the training
             manuals with. A recipe with perception nodes (``castle.yaml``) uses its own phases instead.
-        handover: ``above``: the execution layer first carries a held brick that is farther than
+        handover: ``staging``: the execution layer first carries a picked brick to a staging pose drawn
+            independently of the target (issue #15; :func:`brickcraft.execution.handover.run_staging_carry`, not
+            privileged); ``above``: the execution layer first carries a held brick that is farther than
             ``handover_min_m`` from the pose the demonstrations start at (above the target, e.g. right after the
             pick at the feeder) there with a scripted min-jerk move -- a PRIVILEGED setup from simulator state
             (:mod:`brickcraft.execution.handover`); ``none``: never.
@@ -98,24 +106,28 @@ class LearnedConfig:
         signals: the contact readings the rules share (:class:`~brickcraft.skills.controller.SignalsConfig`).
         rules: one config per controller rule, in the order they apply
             (:class:`~brickcraft.skills.controller.RulesConfig`; docs/learned.md lists them).
+        ablations: input ablations applied before the network reads its inputs (``wrong_tau``,
+            ``blank_manual``: :mod:`brickcraft.skills.ablations`); empty for the method itself.
     """
 
     checkpoint: str = ""
     preset: str = "small"
     overlay: str = "dim"
     perception: dict = field(default_factory=default_manual_perception)
-    handover: str = "above"
+    handover: str = "staging"
     handover_min_m: float = 0.03
     num_threads: int = 1
     seed: int = 0
     sampler: SamplerConfig = field(default_factory=SamplerConfig)
     signals: SignalsConfig = field(default_factory=SignalsConfig)
     rules: RulesConfig = field(default_factory=RulesConfig)
+    ablations: list = field(default_factory=list)
 
     def __post_init__(self) -> None:
         coerce_nested(self)  # YAML / Hydra hand the nested groups over as plain mappings
-        if self.handover not in ("above", "none"):
-            raise ValueError(f"learned policy: handover must be 'above' or 'none', got {self.handover!r}")
+        self.ablations = check_ablations(self.ablations)
+        if self.handover not in HANDOVERS:
+            raise ValueError(f"learned policy: handover must be one of {HANDOVERS}, got {self.handover!r}")
         bad = [k for k in dict(self.perception) if k not in ("segmentation", "alignment", "tracking", "overlay")]
         if bad:
             raise ValueError(f"learned policy: perception has unknown group(s) {bad}; groups: segmentation, "
@@ -212,6 +224,11 @@ class LearnedPolicy(ControlledPolicy):
         self.cfg.manual_perception()  # a mismatched overlay is refused here, not in the first trial
         pc = policy.config
         self.variant: str = pc.variant
+        #: a ``use_zoom`` checkpoint also reads the reference-centred crop of ``workspace_hi`` (skills.zoom)
+        self.zoom: bool = bool(getattr(pc, "use_zoom", False))
+        if self.zoom:
+            self.views = ("workspace", "wrist", "workspace_hi")
+        self._zoom_centre: np.ndarray | None = None
         execute = int(self.cfg.sampler.execute_steps)
         if not 0 <= execute <= int(pc.action_horizon):
             raise ValueError(f"learned policy: sampler.execute_steps={execute} must be in "
@@ -224,6 +241,7 @@ class LearnedPolicy(ControlledPolicy):
         self._calls = 0
         #: the ordered controller rules and their shared state (phase, release, done)
         self.controller = build_controller(self.cfg.rules, self.cfg.signals)
+        self.ablations = Ablations(self.cfg.ablations)
         self.chunks = 0
         self.reference = None
         self.manual: np.ndarray | None = None
@@ -257,6 +275,14 @@ class LearnedPolicy(ControlledPolicy):
         self._step = step
         self.reference = None
         self.manual = None
+        self._zoom_centre = None
+        if self.zoom:  # centred once per skill execution on the grounding's M_ref (a perception output)
+            m = getattr(obs.manual, "mask_ref", None) if obs.manual is not None else None
+            c = mask_centroid_px(m) if m is not None else None
+            if c is None:
+                raise PerceptionError(f"learned policy: the grounding gave no reference mask for step "
+                                      f"{getattr(step, 'step_id', '?')} (the zoom view is centred on it)")
+            self._zoom_centre = c
         if self.variant == "gi_dp":
             ws = obs.frames.get("workspace")
             if ws is None:
@@ -266,7 +292,7 @@ class LearnedPolicy(ControlledPolicy):
             self.history.reset(goal_rgb=np.asarray(self.reference.rgb_after, dtype=np.uint8))
             self.history.tau = None
             return
-        self.history.reset(tau=np.asarray(step.tau.paper(), dtype=np.int64))
+        self.history.reset(tau=self.ablations.tau(step))
 
     def act(self, obs: Observation) -> Action:
         """One 10 Hz action from the current observation (predicts a new chunk when the queue is empty)."""
@@ -288,8 +314,14 @@ class LearnedPolicy(ControlledPolicy):
                                   f"{getattr(self._step, 'step_id', '?')} (the loop runs no perception)")
         else:
             self.manual = np.asarray(obs.manual.rgb, dtype=np.uint8)
+        self.manual = self.ablations.manual(self.manual)
         wrist = np.asarray(frames["wrist"].rgb, dtype=np.uint8)
-        self.history.push(self.manual, wrist, proprio)
+        zoom = None
+        if self.zoom:
+            hi = np.asarray(frames["workspace_hi"].rgb, dtype=np.uint8)
+            factor = max(1, int(round(hi.shape[0] / max(1, self.manual.shape[0]))))
+            zoom = self.ablations.manual(zoom_crop(hi, self._zoom_centre, factor, DEFAULT_SIZE))
+        self.history.push(self.manual, wrist, proprio, zoom)
         return self._next_action(view, lambda: self._predict(self.history.observation()), self.action_horizon)
 
     # -- internals ---------------------------------------------------------------------------------------------

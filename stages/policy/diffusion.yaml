@@ -14,10 +14,12 @@ perception:
   alignment: {_stage_: alignment.ecc}
   tracking: {_stage_: tracking.reseg}
   overlay: {floor: 0.25, ramp_px: 10.0}  # fields of overlay.<overlay> (bbox: {thickness: 1})
-handover: above       # PRIVILEGED setup by the execution layer: carry the picked brick above its target | none
+handover: staging     # after the pick: to a staging pose drawn independently of the target (issue 15) |
+                      # above: PRIVILEGED carry above the target (the old protocol) | none: start at the feeder
 handover_min_m: 0.03  # no carry when already this close
 num_threads: 1
 seed: 0
+ablations: []        # controls (issue 15): wrong_tau (another skill's tau) | blank_manual (uniform manual)
 sampler:              # how each action chunk is drawn (not a controller rule)
   samples: 4          # chunks denoised per prediction (batched); their per-step median is executed
   noise_scale: 1.0    # initial-noise scale of each chain but x/y (sampling temperature; 0 = deterministic)

@@ -167,7 +167,7 @@ def test_the_policy_reads_the_loops_manual_and_has_no_perception_of_its_own(tmp_
     learned = LearnedPolicy(pol, LearnedConfig())
     assert not any(hasattr(learned, a) for a in ("_segment", "_fallback", "_tracker", "grounding"))
     assert learned.perception["overlay"] == {"_stage_": "overlay.dim", "floor": 0.25, "ramp_px": 10.0}
-    assert learned.privileged is False and learned.handover == "above"
+    assert learned.privileged is False and learned.handover == "staging"  # issue 15: not the privileged carry
     learned.history.reset(tau=np.zeros(6, np.int64))
     from controller_helpers import context
 
