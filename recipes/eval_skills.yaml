@@ -1,12 +1,14 @@
 # The paper's single-step protocol: 3 skills x (8 seen + 8 unseen base structures) x 5 randomized placements =
-# 240 trials, each starting with the target brick already held; trials run on the engine's process executor.
+# 240 trials, each starting with the target brick held at a staging pose drawn independently of the target
+# (issue 15); trials run on the engine's process executor. recipes/eval_controls.yaml runs every control beside it.
 # The policy comes from the `policy` group (stages/policy/), the situated-manual layer from `overlay`:
 #   brickcraft run recipes/eval_skills.yaml                                           # scripted expert
 #   brickcraft run recipes/eval_skills.yaml policy=diffusion policy.checkpoint=PATH   # BrickCraft
 #   brickcraft run recipes/eval_skills.yaml policy=gi_dp policy.checkpoint=PATH       # GI-DP baseline
 #   brickcraft run recipes/eval_skills.yaml policy=diffusion overlay=bbox policy.checkpoint=BBOX_PATH  # ablation
 #   brickcraft run recipes/eval_skills.yaml "+pipeline.cases.config.skills=[stack]" executor=serial
-#   brickcraft run recipes/eval_skills.yaml policy=null start=staging            # issue #15's staging start
+#   brickcraft run recipes/eval_skills.yaml policy=null                          # the null control
+#   brickcraft run recipes/eval_skills.yaml start=held                           # the old privileged start
 # metrics.json: success_rate, success_rate/<skill>, success_rate/<skill>/<seen|unseen>, trials, failures/<class>;
 # metrics/skill_report.md and metrics/skill_success.png (seen vs unseen bars per skill), titled with the policy.
 defaults:
@@ -18,8 +20,9 @@ seed: 1            # trial seeds 1000*seed + 17*i + k (fixed when the specs are 
 executor: process
 workers: 2
 placements: 5
-start: held        # held: the brick above its target (privileged: 1); staging: a staging pose drawn from the trial
-                   # seed, independent of the target (no handover carry); metrics add start_to_target_xy_m/median|max
+start: staging     # staging: a staging pose drawn from the trial seed, independent of the target (no handover
+                   # carry; metrics add start_to_target_xy_m/median|max); held: the brick above its target, the old
+                   # protocol (privileged: 1, not comparable)
 pipeline:
   policy: {stage: eval.policy_spec, config: {policy: "${policy}", overlay: "${overlay._stage_}"}}
   cases: {stage: sim.skill_cases, config: {cases_dir: designs/eval, placements: "${placements}", start: "${start}"}}

@@ -1,7 +1,8 @@
 """Single-step skill trials with the learned policy (a small plumbing check, not the paper's evaluation).
 
 The trials use the demonstration setup (as ``brickcraft.data.collect`` records it: same world/trial randomization,
-base structure built, target held above), with trial seeds drawn from ``seed`` so they differ from the collected
+base structure built, the target held at the ``start``: a staging pose drawn from the trial seed by default, or
+``held`` above the target, the old privileged start), with trial seeds drawn from ``seed`` so they differ from the collected
 ones, and run through the one job runner (:func:`brickcraft.execution.jobs.run_job`). Run::
 
     python -m brickcraft.execution.learned_trials --checkpoint outputs/train_small/policy.pt --split seen --per-case 1
@@ -26,7 +27,7 @@ from brickcraft.skills.learned import LearnedConfig, LearnedPolicy, load_learned
 def run_learned_trials(make_policy: Callable[[], LearnedPolicy], eval_dir: str = "designs/eval",
                        split: str = "seen", skills: list[str] | None = None, per_case: int = 1, seed: int = 1000,
                        image_size: int = 96, max_cycles: int = 200, limit: int = 0,
-                       spread: int = 0) -> list[dict[str, Any]]:
+                       spread: int = 0, start: str = "staging") -> list[dict[str, Any]]:
     """One row per trial: case, skill, split, seed, success, failure, cycles, chunks, wall_s.
 
     ``spread`` > 0 keeps that many cases, evenly spaced over the split's list (which is ordered by skill), so a
@@ -42,13 +43,14 @@ def run_learned_trials(make_policy: Callable[[], LearnedPolicy], eval_dir: str =
         for k in range(per_case):
             if limit and len(rows) >= limit:
                 return rows
-            job = SkillTrialJob(case, trial_seed(seed, i, k), world_cfg, TrialConfig(), exec=exec_cfg)
+            job = SkillTrialJob(case, trial_seed(seed, i, k), world_cfg, TrialConfig(), exec=exec_cfg, start=start)
             policy = make_policy()
             t0 = time.perf_counter()
             r = run_job(job, policy)
             rows.append({"case": case.name, "skill": case.skill, "split": case.split, "seed": job.seed,
                          "success": bool(r.success), "failure": r.failure, "cycles": int(r.cycles),
-                         "chunks": policy.chunks, "wall_s": round(time.perf_counter() - t0, 2)})
+                         "chunks": policy.chunks, "wall_s": round(time.perf_counter() - t0, 2),
+                         "start": r.start, "start_to_target_xy_m": r.start_to_target_xy_m})
     return rows
 
 
@@ -62,6 +64,8 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--per-case", type=int, default=1)
     ap.add_argument("--limit", type=int, default=0, help="stop after this many trials (0 = all)")
     ap.add_argument("--seed", type=int, default=1000)
+    ap.add_argument("--start", default="staging", choices=["staging", "held"],
+                    help="staging: a pose drawn from the trial seed (issue 15); held: above the target (privileged)")
     ap.add_argument("--out", default="", help="write the rows and a summary as JSON here")
     ap.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE",
                     help="LearnedConfig overrides by dotted key, e.g. sampler.execute_steps=4 "
@@ -80,7 +84,7 @@ def main(argv: list[str] | None = None) -> None:
             ap.error(f"--set {item!r}: {exc}")
     load_learned_policy(cfg)  # fail fast on a bad checkpoint
     rows = run_learned_trials(lambda: load_learned_policy(LearnedConfig(**asdict(cfg))), split=a.split,
-                              skills=a.skills, per_case=a.per_case, seed=a.seed, limit=a.limit)
+                              skills=a.skills, per_case=a.per_case, seed=a.seed, limit=a.limit, start=a.start)
     n = len(rows)
     ok = sum(r["success"] for r in rows)
     fails: dict[str, int] = {}

@@ -210,9 +210,9 @@ class PickStage(_LoopStage):
 
 @register("execution.ground")
 class GroundStage(_LoopStage):
-    """Ground the attempt: the handover carry (privileged, learned skills only), the first observation, the
-    perception's ``before_skill`` (render the expected state, segment, align, pre-condition), the policy's reset.
-    Nothing when the attempt's pick failed."""
+    """Ground the attempt: the carry the policy asks for (to a staging pose; or the privileged one above the
+    target), the first observation, the perception's ``before_skill`` (render the expected state, segment, align,
+    pre-condition), the policy's reset. Nothing when the attempt's pick failed."""
 
     inputs = {"step": StepRun, "held": bool}
     outputs = {"step": StepRun}

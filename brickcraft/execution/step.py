@@ -25,7 +25,7 @@ import numpy as np
 
 from brickcraft.execution.context import observe, step_context
 from brickcraft.execution.failures import StepEvidence, classify_step, design_poses, is_square
-from brickcraft.execution.handover import run_handover
+from brickcraft.execution.handover import run_handover, run_staging_carry
 from brickcraft.perception.types import PerceptionError
 from brickcraft.sim.interface import Action, Observation, StepContext
 from brickcraft.sim.privileged import PrivilegeLog
@@ -48,6 +48,9 @@ class StepResult:
     cycles: int
     failures: list[str] = field(default_factory=list)
     detail: str = ""
+    #: one ``(placed, accepted)`` per visual post-condition: ground truth's verdict beside the pixels' verdict
+    #: (false accept: accepted and not placed; false reject: placed and not accepted)
+    checks: list[tuple[bool, bool]] = field(default_factory=list)
 
 
 @dataclass
@@ -113,6 +116,7 @@ class StepRun:
     handover: bool = True
     failures: list[str] = field(default_factory=list)
     details: list[str] = field(default_factory=list)
+    checks: list[tuple[bool, bool]] = field(default_factory=list)
     cycles: int = 0
     attempts: int = 0
     skill: SkillRun | None = None
@@ -171,7 +175,7 @@ def start_step(world, step, policy, cfg: ExecConfig | None = None, rng: np.rando
 def _finish(run: StepRun, success: bool) -> None:
     failure = None if success else (run.failures[-1] if run.failures else "grasp")
     run.result = StepResult(run.step.step_id, run.step.tgt.id, success, failure, run.attempts, run.attempts - 1,
-                            run.cycles, run.failures, "; ".join(run.details))
+                            run.cycles, run.failures, "; ".join(run.details), list(run.checks))
 
 
 def begin_attempt(run: StepRun) -> bool:
@@ -205,12 +209,17 @@ def _perception_failed(run: StepRun, exc: PerceptionError) -> None:
 def begin_skill(run: StepRun) -> None:
     """Before the skill's first cycle: the handover carry (privileged), then the first observation, grounded by
     the perception (pre-condition; ``PerceptionError`` marks the attempt failed), and the policy's reset.
-    ``run.handover`` False (the staging start of a single-step trial): no carry, whatever the policy asks."""
+    ``handover: staging`` carries it to a staging pose instead (not privileged). ``run.handover`` False (the
+    staging start of a single-step trial): no carry, whatever the policy asks."""
     world, policy, perception, log = run.world, run.policy, run.perception, run.log
     s = run.skill = SkillRun()
-    if run.handover and getattr(policy, "handover", "none") == "above":  # privileged setup: carry the brick above its target
+    asked = getattr(policy, "handover", "none")
+    if run.handover and asked == "above":  # privileged setup: carry the brick above its target
         h = run_handover(log.handle("execution.handover"), run.ctx, float(getattr(policy, "handover_min_m", 0.0)),
                          run.on_cycle)
+        s.cycles, s.lost, s.coll = h.cycles, h.lost, h.collision_n
+    elif run.handover and asked == "staging":  # issue #15: to a staging pose drawn independently of the target
+        h = run_staging_carry(world, run.ctx, int(run.rng.integers(2**31)), on_cycle=run.on_cycle)
         s.cycles, s.lost, s.coll = h.cycles, h.lost, h.collision_n
     world.max_contact_n.clear()
     s.views = _views(policy, perception)
@@ -301,6 +310,7 @@ def end_attempt(run: StepRun) -> bool:
         pkw = {"privileged": run.log.handle("perception.oracle")} if getattr(perception, "needs_privileged", False) \
             else {}
         seen_ok = perception.after_skill(run.ctx, observe(world, ("workspace",), bool(pkw)), cls, **pkw)
+        run.checks.append((cls is None, bool(seen_ok)))  # ground truth only judges the check, never feeds it
     if cls is None and seen_ok is False:
         cls = "perception"  # placed right but rejected by the visual post-condition: retried
     if cls is None:

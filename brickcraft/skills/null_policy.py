@@ -70,8 +70,9 @@ class NullPolicy(ControlledPolicy):
     views: tuple[str, ...] = ()
     #: under the observation contract: no privileged handle
     privileged: bool = False
-    #: no privileged carry above the target: the skill starts where the execution layer leaves the arm
-    handover: str = "none"
+    #: no privileged carry above the target: in a whole plan the execution layer takes the picked brick to a
+    #: staging pose first (issue #15), as for the learned skill
+    handover: str = "staging"
     handover_min_m: float = 0.0
     #: reads no situated manual, so no perception runs for it
     perception = None

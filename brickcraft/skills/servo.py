@@ -220,7 +220,7 @@ class ServoPolicy:
 
     views: tuple[str, ...] = ("workspace",)
     privileged: bool = False
-    handover: str = "none"
+    handover: str = "staging"  # in a whole plan: from a staging pose after the pick, as the learned skill
     handover_min_m: float = 0.0
 
     def __init__(self, config: ServoConfig | None = None) -> None:

@@ -122,3 +122,17 @@ def test_designed_top_matches_the_built_structure():
         assert designed_top_z_m(bricks, CALIB) == pytest.approx(Privileged(world).structure_top_z(), abs=2e-4)
     finally:
         world.close()
+
+
+def test_staging_carry_rises_first_then_ends_at_the_staging_pose():
+    from brickcraft.execution.handover import staging_carry_plan
+    from brickcraft.execution.staging import StagingPose
+
+    pose = StagingPose(np.array([0.45, 0.02, 0.25]), 0.3)
+    samples = staging_carry_plan((np.array([0.30, -0.20, 0.12]), 0.0), pose, 10.0)
+    pos = np.array([s[0] for s in samples])
+    assert np.allclose(pos[-1], pose.pos_m, atol=1e-6) and abs(samples[-1][1] - 0.3) < 1e-6
+    lifting = [i for i, s in enumerate(samples) if s[3] == "lift"]
+    assert lifting and np.allclose(pos[lifting, :2], [0.30, -0.20], atol=1e-6)  # straight up, no x/y move
+    assert all(s[2] == 1.0 for s in samples)  # the gripper stays closed
+    assert staging_carry_plan((pose.pos_m.copy(), 0.3), pose, 10.0) == []

@@ -50,7 +50,7 @@ def test_same_controller_rules_as_the_learned_policy():
 
 def test_descends_straight_down_from_the_start_with_the_gripper_closed():
     pol = _started()
-    assert pol.handover == "none" and pol.views == () and pol.perception is None and not pol.privileged
+    assert pol.handover == "staging" and pol.views == () and pol.perception is None and not pol.privileged
     z = z0 = 0.3  # far above the slow zone of the layer-4 target
     for k in range(12):
         a = pol.act(_Obs(z))

@@ -193,7 +193,7 @@ def test_servo_policy_places_from_a_staging_pose(skill):
     world, step, ctx, sp = _staged_world(case, 201)
     try:
         pol = ServoPolicy()
-        assert pol.handover == "none" and not pol.privileged and pol.perception["overlay"]["_stage_"] == "overlay.dim"
+        assert pol.handover == "staging" and not pol.privileged and pol.perception["overlay"]["_stage_"] == "overlay.dim"
         obs = observe(world, pol.views, seg=True)
         # TEST ONLY: the segmentation buffer's reference mask as M_ref (the loop hands the alignment's)
         mask = obs.frames["workspace"].mask_of([world.bodies[step.ref.id]])
