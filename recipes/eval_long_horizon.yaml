@@ -4,11 +4,18 @@
 #   brickcraft run recipes/eval_long_horizon.yaml                                           # scripted expert
 #   brickcraft run recipes/eval_long_horizon.yaml policy=diffusion policy.checkpoint=PATH   # BrickCraft
 #   brickcraft run recipes/eval_long_horizon.yaml policy=gi_dp policy.checkpoint=PATH       # GI-DP baseline
-# metrics.json: completion_rate, completion_rate/<design>, completion_rate_std/<design>, retries, failures/<class>;
-# completion/completion_report.md and completion/completion.png, titled with the policy.
+# Pixels decide the retries: every episode runs the castle recipe's default perception (U-Net segmentation, ECC
+# alignment, flow tracking, the visual post-condition); ground truth only judges it (metrics visual/*: false accept
+# and false reject rates of the post-condition). Swap a phase as in castle.yaml (segmentation=color ...).
+# metrics.json: completion_rate, completion_rate/<design>, completion_rate_std/<design>, retries, failures/<class>,
+# visual/false_accept_rate, visual/false_reject_rate; completion/completion_report.md and completion/completion.png.
 defaults:
   - policy: scripted
+  - segmentation: unet
+  - alignment: ecc
+  - tracking: flow
   - overlay: dim
+  - verification: visual
   - _self_
 name: eval_long_horizon
 seed: 0            # episode seeds 0..trials-1 per design
@@ -17,6 +24,11 @@ workers: 2
 trials: 6
 pipeline:
   policy: {stage: eval.policy_spec, config: {policy: "${policy}", overlay: "${overlay._stage_}"}}
+  perception:  # the phases every episode grounds, tracks and verifies with (castle.yaml's)
+    stage: perception.pipeline
+    config: {segmentation: "${segmentation}", alignment: "${alignment}", tracking: "${tracking}",
+             overlay: "${overlay}", verification: "${verification}", track_every: 1, sheets: false,
+             unet_checkpoint: unet_seg_held.pt}
   cases:
     stage: sim.episode_cases
     config:
@@ -24,7 +36,7 @@ pipeline:
       seeds: "${trials}"
   episodes:
     map: {over: cases.specs, item: spec}
-    in: {policy: policy.spec}
-    body: {episode: {stage: eval.episode, in: {spec: spec, policy: policy}}}
+    in: {policy: policy.spec, perception: perception.perception}
+    body: {episode: {stage: eval.episode, in: {spec: spec, policy: policy, perception: perception}}}
     out: {episodes: episode.episode}
   completion: {stage: eval.completion_metrics, in: {episodes: episodes.episodes, label: policy.label}}

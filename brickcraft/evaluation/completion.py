@@ -26,6 +26,29 @@ def episode_metrics(episodes: Sequence) -> dict[str, float]:
     }
     for k in FAILURE_CLASSES:
         out[f"failures/{k}"] = int(sum(e.failures.get(k, 0) for e in episodes))
+    out.update(visual_check_metrics(c for e in episodes for r in e.steps for c in getattr(r, "checks", ())))
+    return out
+
+
+def visual_check_metrics(checks: Iterable[tuple[bool, bool]]) -> dict[str, float]:
+    """False accept / false reject rates of the visual post-condition from ``(placed, accepted)`` pairs.
+
+    ``visual/false_accept_rate``: accepted among the attempts ground truth says failed; ``visual/false_reject_rate``:
+    rejected among those it says succeeded (NaN-free: a rate with no such attempt is left out). Empty dict when no
+    visual check ran (ground truth decided the retries).
+    """
+    checks = [(bool(p), bool(a)) for p, a in checks]
+    if not checks:
+        return {}
+    placed = [a for p, a in checks if p]
+    failed = [a for p, a in checks if not p]
+    out: dict[str, float] = {"visual/checks": len(checks), "visual/truth_ok": len(placed),
+                             "visual/truth_failed": len(failed),
+                             "visual/false_accepts": sum(failed), "visual/false_rejects": len(placed) - sum(placed)}
+    if failed:
+        out["visual/false_accept_rate"] = float(np.mean(failed))
+    if placed:
+        out["visual/false_reject_rate"] = 1.0 - float(np.mean(placed))
     return out
 
 

@@ -9,6 +9,7 @@ from typing import Sequence
 import numpy as np
 
 from brickcraft.execution.failures import FAILURE_CLASSES
+from brickcraft.evaluation.completion import visual_check_metrics
 from brickcraft.viz.figures import save_figure
 
 SKILL_ORDER = ("stack", "stack_offset", "beside")
@@ -87,6 +88,8 @@ def completion_by_design(episodes: Sequence) -> dict[str, float]:
         out[f"completion_rate_std/{d}"] = float(np.std(v))
         out[f"episodes/{d}"] = len(v)
     out.update({f"failures/{k}": v for k, v in fails.items()})
+    # the visual post-condition against ground truth, where pixels decided the retries
+    out.update(visual_check_metrics(c for e in episodes for r in e.steps for c in getattr(r, "checks", ())))
     return out
 
 
@@ -109,6 +112,14 @@ def completion_report_markdown(metrics: dict, episodes: Sequence = (), policy: s
     fails = {k.split("/", 1)[1]: v for k, v in metrics.items() if k.startswith("failures/") and v}
     lines += ["", f"Overall {metrics.get('completion_rate', 0.0) * 100:.1f} % over {metrics.get('episodes', 0)} "
               f"episodes; failures by class: " + (", ".join(f"{k} {v}" for k, v in sorted(fails.items())) or "none")]
+    if metrics.get("visual/checks"):
+        fa, fr = metrics.get("visual/false_accept_rate"), metrics.get("visual/false_reject_rate")
+        lines += ["", f"Visual post-condition (decided the retries; judged by ground truth): "
+                  f"{metrics['visual/checks']} checks, false accepts {metrics['visual/false_accepts']} of "
+                  f"{metrics['visual/truth_failed']} failed attempts"
+                  + (f" ({fa * 100:.1f} %)" if fa is not None else "")
+                  + f", false rejects {metrics['visual/false_rejects']} of {metrics['visual/truth_ok']} placed"
+                  + (f" ({fr * 100:.1f} %)" if fr is not None else "")]
     return "\n".join(lines) + "\n"
 
 

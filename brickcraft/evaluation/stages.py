@@ -84,6 +84,7 @@ from typing import Any  # noqa: E402
 from brickcraft.evaluation.policies import PolicySpec, policy_label, trial_policy  # noqa: E402
 from brickcraft.execution.episode import EpisodeResult  # noqa: E402
 from brickcraft.execution.jobs import run_job  # noqa: E402
+from brickcraft.perception.pipeline import PerceptionConfig  # noqa: E402
 
 
 def _policy_stage_class(name: str) -> type[Stage]:
@@ -211,13 +212,30 @@ class PolicySkillTrialStage(_PolicyTrialStage):
 
 @register("eval.episode")
 class PolicyEpisodeStage(_PolicyTrialStage):
-    """One long-horizon episode (``sim.episode_cases`` spec) with the policy of ``policy`` (default: scripted)."""
+    """One long-horizon episode (``sim.episode_cases`` spec) with the policy of ``policy`` (default: scripted).
 
-    inputs = {"spec": Any, "policy": PolicySpec}
+    With ``perception`` (a ``perception.pipeline`` config) the episode runs that pipeline: it grounds and tracks
+    every step, and its visual post-condition decides the retries (ground truth only judges; each step's
+    ``checks`` records both verdicts). Without it, a manual-reading policy gets the pipeline of its own settings
+    and ground truth decides the retries.
+    """
+
+    version = "2"  # 2: optional perception input (pixels decide the retries)
+    inputs = {"spec": Any, "policy": PolicySpec, "perception": PerceptionConfig}
+    optional_inputs = frozenset({"policy", "perception"})
     outputs = {"episode": EpisodeResult}
 
-    def run(self, ctx, spec, policy=None):
-        return {"episode": run_job(spec, self._policy_for(ctx, spec, policy))}
+    def run(self, ctx, spec, policy=None, perception=None):
+        pol = self._policy_for(ctx, spec, policy)
+        if perception is None:
+            return {"episode": run_job(spec, pol)}
+        from brickcraft.perception.pipeline import PerceptionPipeline
+
+        pp = PerceptionPipeline(perception, sheets_dir=None)
+        try:
+            return {"episode": run_job(spec, pol, perception=pp)}
+        finally:
+            pp.close()
 
 
 # -- EigenCAM figures ------------------------------------------------------------------------------------------------
@@ -307,3 +325,79 @@ class EigenCAMStage(Stage):
         if hasattr(ctx, "add_metrics"):
             ctx.add_metrics({"eigencam/frames": len(frames.raw), "eigencam/policies": len(rows)})
         return {"figure": str(fig)}
+
+
+# -- the method beside its controls, on the same trials ---------------------------------------------------------------
+@_dc.dataclass
+class PolicySpecsConfig:
+    """``policies``: label -> a ``policy`` group selection (``_stage_`` + keys), the method first (its row is the
+    one every control is compared with); ``select``: the labels to run, in this order ([] = all, in the order of
+    ``policies``); ``overlay``: as :class:`PolicySpecConfig`. Each selected entry is checked when the config is
+    built (unknown keys, bad types), naming its label."""
+
+    policies: dict = _dc.field(default_factory=dict)
+    select: list = _dc.field(default_factory=list)
+    overlay: str = ""
+
+    def __post_init__(self) -> None:
+        if not self.policies:
+            raise ValueError("eval.policy_specs: no policies given (policies: {label: {_stage_: ...}})")
+        # a bare `null` on the command line arrives as None: the null control's label
+        self.select = ["null" if x is None else str(x) for x in (self.select or self.policies)]
+        bad = [x for x in self.select if x not in self.policies]
+        if bad:
+            raise ValueError(f"eval.policy_specs: select names unknown label(s) {bad}; labels: {list(self.policies)}")
+        if len(set(self.select)) != len(self.select):
+            raise ValueError(f"eval.policy_specs: select repeats a label: {self.select}")
+        for label in self.select:
+            p = self.policies[label]
+            try:
+                resolve_policy_spec(dict(p or {}), self.overlay)
+            except ValueError as exc:
+                raise ValueError(f"policies.{label}: {exc}") from None
+
+
+@register("eval.policy_specs")
+class PolicySpecsStage(Stage):
+    """Several policy selections as picklable :class:`PolicySpec` s with their labels (the method first); each is
+    built once here, so a missing checkpoint fails before the first trial."""
+
+    version = "1"
+    inputs = {}
+    outputs = {"specs": list, "labels": list}
+    cacheable = False
+    Config = PolicySpecsConfig
+
+    def run(self, ctx):
+        labels = list(self.config.select)
+        specs = [resolve_policy_spec(dict(self.config.policies[k] or {}), self.config.overlay) for k in labels]
+        for spec in specs:
+            build_policy(spec, int(getattr(ctx, "seed", 0)), getattr(ctx, "log", None))  # fail fast
+        return {"specs": specs, "labels": labels}
+
+
+@register("eval.compare_controls")
+class CompareControlsStage(Stage):
+    """The method (first run) beside every control on the same trials: rates ± SE, paired differences ± SE
+    (:mod:`brickcraft.evaluation.controls`); writes ``controls_report.md`` and ``controls.png``."""
+
+    version = "1"
+    inputs = {"results": list, "labels": list}
+    outputs = {"metrics": dict}
+    cacheable = False
+
+    @_dc.dataclass
+    class Config:
+        title: str = "Single-step success, method and controls"
+
+    def run(self, ctx, results, labels):
+        from brickcraft.evaluation.controls import compare_controls, controls_markdown, plot_controls
+
+        m = compare_controls(results, labels)
+        run_dir = getattr(ctx, "run_dir", None)
+        if run_dir is not None:
+            atomic_write_text(run_dir / "controls_report.md", controls_markdown(m, labels, self.config.title))
+            plot_controls(m, labels, run_dir / "controls.png", self.config.title)
+        if hasattr(ctx, "add_metrics"):
+            ctx.add_metrics(m)
+        return {"metrics": m}

@@ -107,3 +107,49 @@ def test_bad_policy_keys_are_caught_at_validation():
         load_recipe(path, ["policy=diffusion", f"policy.checkpoint={ckpt}", "overlay=bbox"])  # valid
         with pytest.raises(Exception, match="chekpoint"):
             load_recipe(path, ["policy=diffusion", "+policy.chekpoint=x.pt"])
+
+
+def test_visual_check_rates_count_each_kind_of_error():
+    from types import SimpleNamespace
+
+    from brickcraft.evaluation.completion import visual_check_metrics
+    from brickcraft.evaluation.report import completion_by_design, completion_report_markdown
+
+    checks = [(True, True), (True, False), (False, True), (False, False), (False, False)]
+    m = visual_check_metrics(checks)
+    assert (m["visual/checks"], m["visual/truth_ok"], m["visual/truth_failed"]) == (5, 2, 3)
+    assert m["visual/false_accepts"] == 1 and m["visual/false_rejects"] == 1
+    assert m["visual/false_accept_rate"] == pytest.approx(1 / 3) and m["visual/false_reject_rate"] == 0.5
+    assert visual_check_metrics([]) == {} and "visual/false_accept_rate" not in visual_check_metrics([(True, True)])
+    ep = SimpleNamespace(design="pyramid", completion_rate=0.5, failures={}, retries=1, privileged=0,
+                         steps=[SimpleNamespace(checks=checks[:2]), SimpleNamespace(checks=checks[2:])])
+    agg = completion_by_design([ep])
+    assert agg["visual/false_accepts"] == 1 and agg["visual/checks"] == 5
+    assert "false accepts 1 of 3 failed attempts (33.3 %)" in completion_report_markdown(agg, [ep])
+
+
+def test_long_horizon_recipe_gives_every_episode_the_pixel_pipeline_that_decides_retries(tmp_path):
+    """eval_long_horizon wires perception.pipeline into eval.episode; with it the visual post-condition runs on
+    every attempt (each step records ground truth's and the pixels' verdicts)."""
+    from brickcraft.engine.context import make_context
+    from brickcraft.engine.recipe import load_recipe
+    from brickcraft.evaluation.stages import PolicyEpisodeStage
+    from brickcraft.execution.jobs import SimConfig, episode_specs
+    from brickcraft.perception.stages import perception_config
+    from brickcraft.reasoning.planner import plan_assembly
+    from brickcraft.bricks.model import Brick, Structure
+    from brickcraft.bricks.library import get_brick_type
+
+    load_recipe(REPO / "recipes" / "eval_long_horizon.yaml", [])  # valid, with the perception node
+    text = (REPO / "recipes" / "eval_long_horizon.yaml").read_text()
+    assert "perception: perception.perception" in text and "perception.pipeline" in text
+    t = get_brick_type("duplo_2x2")
+    s = Structure((Brick("a", t, (10, 10, 0), 0, "red"), Brick("b", t, (10, 10, 1), 0, "blue")), name="two")
+    spec = episode_specs([plan_assembly(s)], SimConfig(), 1, 0)[0]
+    cfg = perception_config({"_stage_": "segmentation.color"}, None, {"_stage_": "tracking.reseg"}, None, None,
+                            sheets=False)
+    ep = PolicyEpisodeStage().run(make_context("ep", run_dir=tmp_path), spec=spec, perception=cfg)["episode"]
+    checks = [c for r in ep.steps for c in r.checks]
+    assert ep.completion_rate == 1.0 and checks == [(True, True)]
+    bare = PolicyEpisodeStage().run(make_context("ep", run_dir=tmp_path), spec=spec)["episode"]
+    assert [c for r in bare.steps for c in r.checks] == []  # ground truth alone decided
