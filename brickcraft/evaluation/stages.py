@@ -289,7 +289,8 @@ class EigenCAMStage(Stage):
             cases = [x for x in cases if x.name == c.case or _Path(str(x.name)).name == c.case]
             if not cases:
                 raise ValueError(f"eval.eigencam: no case named {c.case!r} in {c.cases_dir!r}")
-        job = skill_trial_specs(cases[:1], SimConfig(image_size=c.image_size), 1, int(getattr(ctx, "seed", 0)))[0]
+        job = skill_trial_specs(cases[:1], SimConfig(image_size=c.image_size), 1, int(getattr(ctx, "seed", 0)),
+                                 start="staging")[0]
         return scripted_frames(job, c.frames, overlay)
 
     def run(self, ctx):
