@@ -114,3 +114,28 @@ def test_learned_policy_with_zoom_asks_for_workspace_hi_and_needs_the_grounding_
     obs.manual.mask_ref = m
     learned.reset(ctx, obs)
     assert np.allclose(learned._zoom_centre, [3.0, 3.0])
+
+
+def test_a_checkpoint_written_before_use_zoom_existed_loads_and_resumes(tmp_path):
+    """Its stored config lacks the key; it was trained with the default (False), so it matches and resumes."""
+    import tempfile
+
+    from brickcraft.skills.diffusion import TrainConfig, load_checkpoint, read_checkpoint, train_policy
+    from brickcraft.skills.diffusion.config import config_to_dict, signature
+
+    eps = [synthetic_episode([0, 0, 1, 0, 0, 0], steps=10, seed=0)]
+    pol = DiffusionPolicy(tiny_config())
+    out = tmp_path / "run"
+    train_policy(pol, EpisodeDataset(eps), TrainConfig(steps=2, batch_size=4, warmup_steps=1, plot_every=0,
+                                                       checkpoint_every=1), out)
+    latest = out / "checkpoints" / "latest.pt"
+    payload = read_checkpoint(latest)
+    del payload["config"]["use_zoom"]  # as written before the field existed
+    payload["config_signature"] = signature(payload["config"])
+    torch.save(payload, latest)
+    loaded = load_checkpoint(latest, expect_config=config_to_dict(tiny_config()))
+    assert loaded.config.use_zoom is False
+    again = DiffusionPolicy(tiny_config())
+    r = train_policy(again, EpisodeDataset(eps), TrainConfig(steps=3, batch_size=4, warmup_steps=1, plot_every=0,
+                                                             checkpoint_every=1), out, resume_from=latest)
+    assert r.steps == 3

@@ -201,7 +201,9 @@ def train_policy(policy: DiffusionPolicy, dataset: EpisodeDataset, cfg: TrainCon
 def _resume(policy: DiffusionPolicy, optimizer: torch.optim.Optimizer, schedule: torch.optim.lr_scheduler.LRScheduler,
             path: Path, data_sig: str, cfg: TrainConfig) -> tuple[int, list[float]]:
     payload = read_checkpoint(path)
-    diff = config_diff(payload["config"], config_to_dict(policy.config))
+    # a field added after the checkpoint was written takes its default (how that run was trained)
+    stored = config_to_dict(config_from_dict(type(policy.config), payload["config"]))
+    diff = config_diff(stored, config_to_dict(policy.config))
     if diff:
         raise CheckpointConfigMismatch(path, diff)
     if payload.get("data_signature") != data_sig:
