@@ -52,12 +52,19 @@ def run_handover(priv: Privileged, ctx: StepContext, min_dist_m: float,
                  on_cycle: Callable | None = None) -> HandoverResult:
     """Carry the held brick above its target (see the module docstring); ``on_cycle`` as in the skill's cycles."""
     world = priv.world
-    out = HandoverResult()
     world.max_contact_n.clear()
     first = observe(world, ())
-    for p, y, g, name in carry_plan(priv, ctx, first.commanded, min_dist_m):
-        obs = first if out.cycles == 0 else observe(world, ())
-        out.collision_n = max([out.collision_n, *world.max_contact_n.values()])  # "lift" / "above": pre-insertion
+    out = _play(world, ctx, carry_plan(priv, ctx, first.commanded, min_dist_m), first, True, on_cycle)
+    return out
+
+
+def _play(world, ctx: StepContext, samples: list[tuple], first, seg: bool,
+          on_cycle: Callable | None) -> HandoverResult:
+    """Play a carry's 10 Hz samples; the largest pre-insertion contact force and (from the world's grasp) a loss."""
+    out = HandoverResult()
+    for p, y, g, _name in samples:
+        obs = first if out.cycles == 0 else observe(world, (), seg=seg)
+        out.collision_n = max([out.collision_n, *world.max_contact_n.values()])  # a carry is pre-insertion
         world.max_contact_n.clear()
         action = Action(np.asarray(p, dtype=float).copy(), float(y), float(g))
         world.step(action)
@@ -93,22 +100,10 @@ def run_staging_carry(world, ctx: StepContext, seed: int, cfg: StagingConfig | N
 
     Nothing is carried when the arm has no command yet (nothing picked). ``on_cycle`` as in the skill's cycles.
     """
-    out = HandoverResult()
     world.max_contact_n.clear()
     first = observe(world, (), seg=False)
     if first.commanded is None:
-        return out
+        return HandoverResult()
     pose = draw_staging_pose(ctx.step, ctx.calibration, int(seed), cfg)
-    for p, y, g, _name in staging_carry_plan(first.commanded, pose, ctx.calibration.control_hz):
-        obs = first if out.cycles == 0 else observe(world, (), seg=False)
-        out.collision_n = max([out.collision_n, *world.max_contact_n.values()])
-        world.max_contact_n.clear()
-        action = Action(np.asarray(p, dtype=float).copy(), float(y), float(g))
-        world.step(action)
-        out.cycles += 1
-        if on_cycle is not None:
-            on_cycle(world, ctx.step, obs, action)
-    # the fingers closing past the brick's width on the way: it slipped out (the grasp-loss rule's reading)
-    opening = float(observe(world, (), seg=False).proprio.gripper_opening_m)
-    out.lost = opening < float(first.proprio.gripper_opening_m) - 0.005
-    return out
+    return _play(world, ctx, staging_carry_plan(first.commanded, pose, ctx.calibration.control_hz), first, False,
+                 on_cycle)
