@@ -32,6 +32,13 @@ class Lighting:
                     lightSpecularCoeff=self.specular, shadow=0)
 
 
+#: where PyBullet's tiny renderer samples pixel (i, j) in :meth:`CameraModel.project`'s (u, v): at (j, i + 1), not at
+#: the pixel centre (j + 0.5, i + 0.5). Measured on renders of bricks at known poses (issue #16): back-projecting
+#: at (j, i + 1) through an exact camera gives 0.1 mm mean error; at the centre, a one-pixel-diagonal bias (1.1 mm
+#: at the wrist camera's close look, 1.7 mm across and ~4 mm along the workspace camera's view at its structure).
+RENDER_PIXEL_UV = (0.0, 1.0)
+
+
 @dataclass(frozen=True)
 class CameraModel:
     """A pinhole camera.
@@ -209,3 +216,23 @@ def nominal_workspace_camera(width: int = 96, height: int = 96,
     eye = c + distance_m * np.array([0.0, -math.cos(el), math.sin(el)])
     return CameraModel(eye_m=tuple(eye), target_m=tuple(c), up=(0.0, 0.0, 1.0), fov_deg=fov_deg,
                        width=width, height=height, near_m=0.02, far_m=2.0)
+
+
+def quat_matrix(quat_xyzw) -> np.ndarray:
+    """Rotation matrix float[3,3] of a unit quaternion (x, y, z, w)."""
+    x, y, z, w = (float(v) for v in quat_xyzw)
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+def wrist_camera_model(ee_pos_m, ee_quat_xyzw, offset_m, fov_deg: float, size: int) -> CameraModel:
+    """The hand camera at an end-effector pose: ``offset_m`` (tool frame) behind the fingers, looking along the
+    tool axis at a point 0.10 m ahead, its image up along the tool x axis. A fixed hand-eye calibration: the robot
+    knows it from its proprioception (the pose) and its build (offset, field of view)."""
+    pos = np.asarray(ee_pos_m, dtype=float)
+    rot = quat_matrix(ee_quat_xyzw)
+    eye = pos + rot @ np.asarray(offset_m, dtype=float)
+    tgt = pos + rot @ np.array([0.0, 0.0, 0.10])
+    return CameraModel(eye_m=tuple(eye), target_m=tuple(tgt), up=tuple(rot[:, 0]), fov_deg=fov_deg,
+                       width=size, height=size, near_m=0.01, far_m=1.5)

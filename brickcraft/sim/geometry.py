@@ -25,6 +25,9 @@ PLATE_STUDS = (24, 24)
 PLATE_ORIGIN_M = np.array([0.30, -0.192, PLATE_THICKNESS_M])
 #: Duplo stud height and diameter.
 STUD_HEIGHT_M = 0.0045
+#: the long fingers' pads (the robot build): thickness along the closing axis, width across it (m)
+PAD_THICKNESS_M = 0.010
+PAD_WIDTH_M = 0.018
 STUD_DIAMETER_M = 0.0094
 #: Where a design's stud (0, 0) lands on the baseplate by default: a single row at y = 0 is centred on y = 0 m.
 NOMINAL_OFFSET_STUDS = (6, 11)

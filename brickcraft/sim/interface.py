@@ -100,12 +100,29 @@ class Calibration:
         plate_origin_m: float[3] world position of the baseplate's stud-grid origin (its top surface).
         table_height_m: height of the table top.
         control_hz: control cycles per second.
+        pick_camera: the nominal top-down pick-area camera (None without a pick area; issue #16).
+        pick_area_m: the pick area (x_min, x_max, y_min, y_max) on the table, None without one.
+        wrist_cam_offset_m: the hand camera's offset in the tool frame (hand-eye calibration).
+        wrist_fov_deg: the hand camera's vertical field of view.
+        gripper_max_opening_m, gripper_pad_offset_m: the gripper's command-to-opening map (pad gap =
+            (1 - command) * max opening + 2 * pad offset).
     """
 
     workspace_camera: CameraModel
     plate_origin_m: tuple[float, float, float]
     table_height_m: float
     control_hz: float
+    pick_camera: CameraModel | None = None
+    pick_area_m: tuple[float, float, float, float] | None = None
+    wrist_cam_offset_m: tuple[float, float, float] = (0.06, 0.0, -0.10)
+    wrist_fov_deg: float = 70.0
+    gripper_max_opening_m: float = 0.08
+    gripper_pad_offset_m: float = -0.0045
+
+    def gripper_command(self, opening_m: float) -> float:
+        """The gripper command (0 open .. 1 closed) whose pads stand ``opening_m`` apart."""
+        c = 1.0 - (opening_m - 2 * self.gripper_pad_offset_m) / self.gripper_max_opening_m
+        return float(min(1.0, max(0.0, c)))
 
 
 @dataclass

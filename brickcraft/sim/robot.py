@@ -14,6 +14,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from brickcraft.atomic import atomic_save
+from brickcraft.sim.geometry import PAD_THICKNESS_M, PAD_WIDTH_M
+
 
 @dataclass(frozen=True)
 class RobotSpec:
@@ -116,7 +118,7 @@ def long_finger_urdf(extension_m: float, pad_offset_m: float, lowpoly: bool = Fa
                     ET.SubElement(ET.SubElement(el, "geometry"), "mesh", filename=fn)
                     mat = ET.SubElement(el, "material", name=f"{link.get('name')}_lowpoly_{k}")
                     ET.SubElement(mat, "color", rgba=" ".join(f"{c:.3f}" for c in rgba))
-    tip_z, thick = 0.054, 0.010  # stock fingertip below the finger joint; extension thickness
+    tip_z, thick = 0.054, PAD_THICKNESS_M  # stock fingertip below the finger joint; extension thickness
     for link in root.iter("link") if extension_m > 0 else ():
         name = link.get("name")
         if name not in ("panda_leftfinger", "panda_rightfinger"):
@@ -128,7 +130,7 @@ def long_finger_urdf(extension_m: float, pad_offset_m: float, lowpoly: bool = Fa
             el = ET.SubElement(link, tag)
             ET.SubElement(el, "origin", rpy="0 0 0", xyz=f"0 {cy:.5f} {tip_z + extension_m / 2.0 - 0.008:.5f}")
             geom = ET.SubElement(el, "geometry")
-            ET.SubElement(geom, "box", size=f"0.018 {thick:.4f} {extension_m + 0.016:.4f}")
+            ET.SubElement(geom, "box", size=f"{PAD_WIDTH_M} {thick:.4f} {extension_m + 0.016:.4f}")
             if tag == "visual":
                 ET.SubElement(el, "material", name="panda_white")
     for joint in root.iter("joint"):

@@ -103,6 +103,16 @@ class Scene:
         self.p.removeBody(body, physicsClientId=self.cid)
         return body
 
+    def rename_brick(self, old_id: str, brick: Brick) -> int:
+        """Give the body of ``old_id`` the identity ``brick`` (its id, type and colour must describe the same body:
+        a loose brick taken from the pick area becomes the plan's brick it was picked for)."""
+        if brick.id in self.bodies and brick.id != old_id:
+            raise ValueError(f"brick id {brick.id!r} already in the world")
+        body = self.bodies.pop(old_id)
+        self.bodies[brick.id] = body
+        self.brick_of[body] = brick
+        return body
+
     def spawn_at_feeder(self, brick: Brick, dpos_m=(0.0, 0.0), dyaw_rad: float = 0.0) -> int:
         """Put a free brick on the table at the feeder (the supply the pick skill takes from)."""
         fx, fy = self.cfg.feeder_pos_m

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from brickcraft.sim.camera import CameraModel, Frame, Lighting, nominal_workspace_camera
+from brickcraft.sim.camera import CameraModel, Frame, Lighting, nominal_workspace_camera, wrist_camera_model
 from brickcraft.sim.config import WorldConfig
 from brickcraft.sim.grasp import Grasp
 from brickcraft.sim.interface import Observation, Proprio
@@ -22,6 +22,7 @@ class Sensing:
 
     Attributes:
         camera: the workspace camera (nominal until a trial sets a jittered one).
+        pick_camera: the top-down camera over the pick area (issue #16; None until a pick area is set up).
         lighting: the light every view is rendered under.
     """
 
@@ -33,6 +34,7 @@ class Sensing:
         self.scene = scene
         self.grasp = grasp
         self.camera: CameraModel = nominal_workspace_camera(cfg.workspace_size, cfg.workspace_size)
+        self.pick_camera: CameraModel | None = None
         self.lighting = Lighting()
         # the wrist sensor reads the hand's weight at rest: calibrated once from the hand links' masses
         self._hand_mass = sum(p.getDynamicsInfo(robot.body, j, physicsClientId=cid)[0] for j in robot.spec.hand_links)
@@ -49,17 +51,16 @@ class Sensing:
         ext = -(f_world - np.array([0.0, 0.0, load * 9.81])) - self.grasp.hold_force_n()
         return Proprio(ee_pos, ee_q, self.robot.opening_m(), ext)
 
-    def wrist_camera(self) -> CameraModel:
-        """The hand camera: behind the fingers, looking along the tool axis."""
+    def wrist_camera(self, size: int | None = None) -> CameraModel:
+        """The hand camera: behind the fingers, looking along the tool axis (``size`` px, default the config's)."""
         ee_pos, ee_q = self.robot.ee_pose()
-        rot = np.asarray(self.p.getMatrixFromQuaternion(ee_q)).reshape(3, 3)
-        eye = ee_pos + rot @ np.asarray(self.robot.spec.wrist_cam_offset_m)
-        tgt = ee_pos + rot @ np.array([0.0, 0.0, 0.10])
-        return CameraModel(eye_m=tuple(eye), target_m=tuple(tgt), up=tuple(rot[:, 0]), fov_deg=self.cfg.wrist_fov_deg,
-                           width=self.cfg.wrist_size, height=self.cfg.wrist_size, near_m=0.01, far_m=1.5)
+        return wrist_camera_model(ee_pos, ee_q, self.robot.spec.wrist_cam_offset_m, self.cfg.wrist_fov_deg,
+                                  int(size or self.cfg.wrist_size))
 
     def render(self, view: str = "workspace") -> Frame:
-        """Render one view: ``workspace``, ``wrist`` or ``workspace_hi`` (the frame's ``seg`` buffer is privileged)."""
+        """Render one view (the frame's ``seg`` buffer is privileged): ``workspace``, ``wrist``, ``workspace_hi``
+        (the workspace camera at ``hi_factor`` x), ``wrist_hi`` (the wrist camera at 2 x) or ``pick`` (the
+        pick-area camera)."""
         if view == "workspace":
             cam = self.camera
         elif view == "wrist":
@@ -67,8 +68,14 @@ class Sensing:
         elif view == "workspace_hi":  # the same camera at hi_factor x the resolution (the zoom view's source)
             f = int(self.cfg.hi_factor)
             cam = self.camera.resized(self.camera.width * f, self.camera.height * f)
+        elif view == "wrist_hi":  # the close look of the pick (issue #16)
+            cam = self.wrist_camera(2 * self.cfg.wrist_size)
+        elif view == "pick":
+            if self.pick_camera is None:
+                raise ValueError("view 'pick': this world has no pick area (set sensing.pick_camera)")
+            cam = self.pick_camera
         else:
-            raise ValueError(f"unknown view {view!r} (workspace, wrist, workspace_hi)")
+            raise ValueError(f"unknown view {view!r} (workspace, wrist, workspace_hi, wrist_hi, pick)")
         return cam.render(self.cid, self._renderer, self.lighting)
 
     def observe(self, t: int, views=("workspace", "wrist")) -> Observation:

@@ -73,6 +73,8 @@ class World:
         self.table, self.plate = self.scene.table, self.scene.plate
         self.events = self.grasp.events
         self.max_contact_n = self.truth.max_contact_n
+        #: the pick area (:class:`~brickcraft.sim.pick_area.PickArea`) once set up, else None (bricks at the feeder)
+        self.pick_area = None
 
     # --- lifetime -------------------------------------------------------------------------------------------
     def close(self) -> None:
@@ -156,6 +158,10 @@ class World:
             self.release_grasp()
         self.scene.remove_brick(brick_id)
 
+    def rename_brick(self, old_id: str, brick: Brick) -> int:
+        """Give the body of ``old_id`` the identity ``brick`` (see :meth:`Scene.rename_brick`)."""
+        return self.scene.rename_brick(old_id, brick)
+
     def spawn_at_feeder(self, brick: Brick, dpos_m=(0.0, 0.0), dyaw_rad: float = 0.0) -> int:
         """Put a free brick on the table at the feeder (the supply the pick skill takes from)."""
         return self.scene.spawn_at_feeder(brick, dpos_m, dyaw_rad)
@@ -218,9 +224,9 @@ class World:
         """Proprioception now (``sensing.proprio``)."""
         return self.sensing.proprio()
 
-    def wrist_camera(self) -> CameraModel:
+    def wrist_camera(self, size: int | None = None) -> CameraModel:
         """The hand camera: behind the fingers, looking along the tool axis."""
-        return self.sensing.wrist_camera()
+        return self.sensing.wrist_camera(size)
 
     def render(self, view: str = "workspace") -> Frame:
         """Render one view: ``workspace`` or ``wrist`` (the frame's ``seg`` buffer is privileged)."""
