@@ -42,6 +42,8 @@ class PickConfig:
     reach_min_m: float = 0.25
     reach_max_m: float = 0.80
     upright_tol_deg: float = 10.0
+    #: least height of the way to the brick (0: as high as the brick's approach or the hand already is)
+    transit_height_m: float = 0.0
 
 
 @dataclass
@@ -173,7 +175,7 @@ def pick(priv: Privileged, brick_id: str, cfg: PickConfig | None = None, rng: np
     gy = grasp_yaw(yaw, bt.length, bt.width)
     ee_now, _ = world.robot.ee_pose()
     last = world.control.last_target  # the arm's last command: keep its yaw on the way up
-    safe_z = max(float(ee_now[2]), pos[2] + cfg.approach_height_m)
+    safe_z = max(float(ee_now[2]), pos[2] + cfg.approach_height_m, cfg.transit_height_m)
     grasp_p = pos + np.array([0.0, 0.0, cfg.grasp_z_offset_m])
     wps = [
         Waypoint(np.array([ee_now[0], ee_now[1], safe_z]), last[1] if last else gy,

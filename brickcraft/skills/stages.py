@@ -7,10 +7,14 @@ from dataclasses import asdict
 from brickcraft.engine.codec import register_dataclass
 from brickcraft.engine.stage import Stage, register
 from brickcraft.paths import resolve_repo_path
+from brickcraft.skills.oracle_pick import OraclePickConfig
 from brickcraft.skills.pick import PickConfig
-
-register_dataclass("skills.PickConfig", PickConfig)  # the cacheable pick.pose output
+from brickcraft.skills.pixel_pick import PixelPickConfig
 from brickcraft.skills.scripted import ScriptedConfig, ScriptedExpert
+
+register_dataclass("skills.PickConfig", PickConfig)  # the cacheable pick.* outputs
+register_dataclass("skills.PixelPickConfig", PixelPickConfig)
+register_dataclass("skills.OraclePickConfig", OraclePickConfig)
 
 
 @register("pick.pose")
@@ -23,6 +27,31 @@ class PickPoseStage(Stage):
 
     def run(self, ctx):
         return {"pick": PickConfig(**asdict(self.config))}
+
+
+@register("pick.pixels")
+class PickPixelsStage(Stage):
+    """The pick from pixels (issue #16): the brick by type and colour among the pick area's scattered bricks,
+    localized from the pick-area camera and the wrist camera's close look (brickcraft.skills.pixel_pick)."""
+
+    version = "1"
+    outputs = {"pick": PixelPickConfig}
+    Config = PixelPickConfig
+
+    def run(self, ctx):
+        return {"pick": PixelPickConfig(**asdict(self.config))}
+
+
+@register("pick.oracle")
+class PickOracleStage(Stage):
+    """PRIVILEGED upper bound of pick=pixels: the same skill with the simulator's poses as its localization."""
+
+    version = "1"
+    outputs = {"pick": OraclePickConfig}
+    Config = OraclePickConfig
+
+    def run(self, ctx):
+        return {"pick": OraclePickConfig(**asdict(self.config))}
 
 
 @register("policy.scripted")
