@@ -87,8 +87,17 @@ def hand_target_for(priv: Privileged, brick_centre_m: np.ndarray, brick_yaw: flo
     by = quat_yaw_rad(bq)
     bt = priv.brick_type(brick_id)
     period = math.pi / 2 if bt.length == bt.width else math.pi
-    # choose the symmetric target yaw closest to the brick's current yaw
-    d = (brick_yaw - by + period / 2) % period - period / 2
+    # among the symmetric target yaws, the one that leaves the fingers closing across the seat as the pick's
+    # convention has it (tool yaw nearest the seat's grasp yaw, modulo the fingers' half turn): a square brick
+    # picked across its other side (the pixel pick may, to clear a neighbour) turns the hand a quarter more
+    # rather than close the fingers along the row; otherwise the turn nearest the brick's current yaw
+    d0 = (brick_yaw - by + period / 2) % period - period / 2
+    want = brick_yaw if period == math.pi else (brick_yaw + math.pi / 4) % (math.pi / 2) - math.pi / 4
+
+    def off_axis(d: float) -> float:
+        return abs((tool_yaw + d - want + math.pi / 2) % math.pi - math.pi / 2)
+
+    d = min((d0 + k * period for k in (-1, 0, 1)), key=lambda v: (round(off_axis(v), 6), abs(v)))
     new_tool_yaw = tool_yaw + d
     c, s = math.cos(-tool_yaw), math.sin(-tool_yaw)
     off = np.asarray(bpos) - ee
