@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from brickcraft.bricks.library import BrickType, get_brick_type
-from brickcraft.sim.camera import CameraModel
+from brickcraft.sim.camera import RENDER_PIXEL_UV, CameraModel
 from brickcraft.sim.geometry import STUD_HEIGHT_M
 from brickcraft.sim.interface import Action, Calibration, Observation, StepContext
 from brickcraft.sim.trajectory import Waypoint, sample_min_jerk
@@ -43,8 +43,13 @@ def _camera(calib: Calibration | CameraModel, shape: tuple[int, int]) -> CameraM
     return cam if (cam.width, cam.height) == (w, h) else cam.resized(w, h)
 
 
-def backproject_m(mask: np.ndarray, depth_m: np.ndarray, calib: Calibration | CameraModel) -> np.ndarray:
-    """World points float[N,3] of the ``mask`` pixels (their centres) at their ``depth_m`` (along the view axis).
+def backproject_m(mask: np.ndarray, depth_m: np.ndarray, calib: Calibration | CameraModel,
+                  pixel_uv: tuple[float, float] = RENDER_PIXEL_UV) -> np.ndarray:
+    """World points float[N,3] of the ``mask`` pixels at their ``depth_m`` (along the view axis).
+
+    ``pixel_uv``: where pixel (i, j) sits in (u - j, v - i): the renderer's measured sampling by default
+    (:data:`~brickcraft.sim.camera.RENDER_PIXEL_UV`); ``(0.5, 0.5)`` is the pixel centre this used before (issue 16
+    found the one-pixel bias).
 
     Pixels at or beyond 99 % of the far plane (nothing hit) are dropped. ``calib``: the calibration whose nominal
     workspace camera took the image, or a camera model (resized to the image when its size differs).
@@ -57,7 +62,7 @@ def backproject_m(mask: np.ndarray, depth_m: np.ndarray, calib: Calibration | Ca
     ii, jj = np.nonzero(mask & np.isfinite(depth) & (depth < 0.99 * cam.far_m))
     d = depth[ii, jj]
     k = cam.intrinsics()
-    u, v = jj + 0.5, ii + 0.5  # pixel (i, j) covers u in [j, j+1), v in [i, i+1) (CameraModel.project)
+    u, v = jj + pixel_uv[0], ii + pixel_uv[1]
     cam_pts = np.stack([(u - k[0, 2]) / k[0, 0] * d, -(v - k[1, 2]) / k[1, 1] * d, -d, np.ones_like(d)], axis=1)
     world = (np.linalg.inv(cam.view_4x4()) @ cam_pts.T).T
     return world[:, :3]
@@ -121,7 +126,7 @@ def target_type(tau: Any, ref_brick_type: BrickType) -> BrickType:
 def target_from_pixels(mask_ref: np.ndarray, depth_m: np.ndarray, calib: Calibration | CameraModel, tau: Any,
                        ref_brick_type: BrickType, ref_rot: int = 0, tgt_brick_type: BrickType | None = None,
                        ref_top_z_m: float | None = None, method: str = "face",
-                       snap: bool = False) -> tuple[np.ndarray, float]:
+                       snap: bool = False, pixel_uv: tuple[float, float] = RENDER_PIXEL_UV) -> tuple[np.ndarray, float]:
     """The target brick's world body centre and yaw from the reference's pixels, depth, calibration and tau.
 
     Args:
@@ -146,7 +151,7 @@ def target_from_pixels(mask_ref: np.ndarray, depth_m: np.ndarray, calib: Calibra
     tgt_t = tgt_brick_type or target_type(tau, ref_t)
     if method not in METHODS:
         raise ValueError(f"servo: method must be one of {METHODS}, got {method!r}")
-    pts = backproject_m(mask_ref, depth_m, calib)
+    pts = backproject_m(mask_ref, depth_m, calib, pixel_uv)
     top = top_face_centre_m(pts)
     if ref_top_z_m is not None:
         top[2] = float(ref_top_z_m)
@@ -186,6 +191,8 @@ class ServoConfig:
         perception: the perception phases the execution layer runs where the loop has none (option dicts as in
             ``stages/<group>/``); their grounding's ``mask_ref`` is the servo's input.
         waypoints: the scripted expert's heights, speeds and holds (its noise and DART keys are not used).
+        pixel_uv: the back-projection's pixel sampling (:func:`backproject_m`); ``[0.5, 0.5]``: the pixel centre,
+            as measured in issue 15 before the renderer's sampling was found.
     """
 
     method: str = "face"
@@ -193,6 +200,7 @@ class ServoConfig:
     z_from: str = "plan"
     perception: dict = field(default_factory=default_servo_perception)
     waypoints: ScriptedConfig = field(default_factory=ScriptedConfig)
+    pixel_uv: tuple = RENDER_PIXEL_UV
 
     def __post_init__(self) -> None:
         from brickcraft.skills.controller import coerce_nested
@@ -262,7 +270,7 @@ class ServoPolicy:
         top_z = designed_body_top_z_m(step.ref, plate_z) if self.cfg.z_from == "plan" else None
         centre, yaw = target_from_pixels(mask_ref, frame.depth_m, calib, step.tau, step.ref.type, step.ref.rot,
                                          step.tgt.type, ref_top_z_m=top_z, method=self.cfg.method,
-                                         snap=self.cfg.snap)
+                                         snap=self.cfg.snap, pixel_uv=tuple(self.cfg.pixel_uv))
         self.target_pos_m, self.target_yaw_rad = centre, yaw
         cur = np.asarray(obs.proprio.ee_pos_m, dtype=float)
         from brickcraft.skills.learned import tool_yaw_rad

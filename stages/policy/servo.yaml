@@ -23,3 +23,4 @@ waypoints:            # the scripted expert's heights, speeds and holds (stages/
   release_hold: 2
   press_force_n: 10.0
   retreat_m: 0.06
+pixel_uv: [0.0, 1.0]   # where pixel (i, j) is sampled, (u - j, v - i): the renderer's measured sampling; [0.5, 0.5]: the pixel centre (before issue 16)

@@ -10,7 +10,7 @@ import pytest
 
 from brickcraft.bricks.library import get_brick_type
 from brickcraft.bricks.tau import Tau
-from brickcraft.sim.camera import nominal_workspace_camera
+from brickcraft.sim.camera import RENDER_PIXEL_UV, nominal_workspace_camera
 from brickcraft.sim.geometry import PLATE_ORIGIN_M
 from brickcraft.sim.interface import Calibration
 from brickcraft.skills.servo import (backproject_m, box_centre_m, snap_to_grid_xy_m, target_from_pixels,
@@ -27,7 +27,7 @@ def test_backprojection_inverts_the_camera_projection():
     uv = CAM.project(pts)
     ok = (uv[:, 0] >= 0) & (uv[:, 0] < CAM.width) & (uv[:, 1] >= 0) & (uv[:, 1] < CAM.height)
     pts, uv = pts[ok], uv[ok]
-    # put each point at the centre of its pixel (back-projection samples pixel centres)
+    # back-projection samples pixel (i, j) where the renderer does: (u, v) = (j, i + 1) (RENDER_PIXEL_UV)
     for p, (u, v) in zip(pts, uv):
         i, j = int(v), int(u)
         mask = np.zeros((CAM.height, CAM.width), bool)
@@ -37,7 +37,9 @@ def test_backprojection_inverts_the_camera_projection():
         back = backproject_m(mask, depth, CALIB)
         assert back.shape == (1, 3)
         # the point and its back-projection lie on one ray through the same pixel at the same depth
-        assert np.allclose(CAM.project(back)[0], [j + 0.5, i + 0.5], atol=1e-6)
+        assert np.allclose(CAM.project(back)[0], [j + RENDER_PIXEL_UV[0], i + RENDER_PIXEL_UV[1]], atol=1e-6)
+        centre = backproject_m(mask, depth, CALIB, pixel_uv=(0.5, 0.5))  # the old pixel-centre convention
+        assert np.allclose(CAM.project(centre)[0], [j + 0.5, i + 0.5], atol=1e-6)
         assert CAM.depth_of(back)[0] == pytest.approx(depth[i, j], abs=1e-6)
     # pixels with nothing hit (far plane) are dropped
     assert backproject_m(np.ones((96, 96), bool), np.full((96, 96), CAM.far_m), CALIB).shape == (0, 3)
