@@ -2,6 +2,8 @@
 # control cycles -> post-condition -> retry or next.
 #   brickcraft run recipes/castle.yaml                       # one seeded trial (placement, camera, light)
 #   brickcraft run recipes/castle.yaml seed=3 policy=scripted   # the scripted expert instead of the learned skill
+#   brickcraft run recipes/castle.yaml pick=oracle             # the pick's privileged upper bound (simulator poses)
+#   brickcraft run recipes/castle.yaml pick=pose sim.pick_area=none   # the old feeder + pose pick
 #   brickcraft run recipes/castle.yaml -m seed=0,1,2,3,4,5   # six trials, one run folder each
 # Execution by pixels (docs/pixels.md): each step is grounded in the workspace image (U-Net segmentation, ECC
 # alignment), tracked every control cycle (situated manual in run.rrd, sheets/step_XX.png per step) and checked
@@ -18,7 +20,7 @@
 defaults:
   - reasoning: paper
   - policy: diffusion   # the committed learned skill (docs/learned.md); policy=scripted: the expert
-  - pick: pose
+  - pick: pixels        # from the pick area by pixels (docs/pick.md); pick=oracle: its privileged upper bound
   - sim: episode        # world, trial and runner keys (stages/sim/execute_plan.yaml): sim.retries=1, ...
   - segmentation: unet
   - alignment: ecc
@@ -30,6 +32,8 @@ defaults:
 name: castle
 seed: 0
 design: designs/castle.yaml
+sim:
+  pick_area: scatter    # the plan's bricks + 3 spares scattered in the pick area; pick=pose needs sim.pick_area=none
 
 pipeline:
   load: {stage: design.load, config: {path: "${design}"}}
@@ -57,7 +61,7 @@ pipeline:
         carry: {step: verify.step}
         out: {step: step}
         body:
-          pick: {stage: execution.pick, in: {step: step}}  # the pose pick (privileged)
+          pick: {stage: execution.pick, in: {step: step}}  # the pick (pixels by default; docs/pick.md)
           ground: {stage: execution.ground, in: {step: pick.step, held: pick.held}}  # render + segment + align
           cycles:  # per control cycle, until the skill is done or sim.max_cycles
             loop: {until: track.done, max_cycles: "${sim.max_cycles}"}

@@ -4,7 +4,7 @@
 defaults:
   - reasoning: paper
   - policy: diffusion   # the committed learned skill (docs/learned.md); policy=scripted: the expert
-  - pick: pose
+  - pick: pixels        # from the pick area by pixels, as castle.yaml
   - sim: execute_plan
   - segmentation: unet
   - alignment: ecc
@@ -16,6 +16,8 @@ defaults:
 name: castle
 seed: 0
 design: designs/castle.yaml
+sim:
+  pick_area: scatter
 
 pipeline:
   load: {stage: design.load, config: {path: "${design}"}}

@@ -25,7 +25,13 @@ def calibration(world: Any) -> Calibration:
     """The fixed calibration of ``world``'s build: the nominal workspace camera, the baseplate, the table."""
     cfg = world.cfg
     cam = nominal_workspace_camera(cfg.workspace_size, cfg.workspace_size)
-    return Calibration(cam, tuple(float(v) for v in PLATE_ORIGIN_M), TABLE_HEIGHT_M, float(cfg.control_hz))
+    spec = world.robot.spec
+    area = getattr(world, "pick_area", None)  # issue #16: the nominal camera and bounds of a pick area
+    return Calibration(cam, tuple(float(v) for v in PLATE_ORIGIN_M), TABLE_HEIGHT_M, float(cfg.control_hz),
+                       pick_camera=area.nominal_camera if area is not None else None,
+                       pick_area_m=area.config.bounds_m() if area is not None else None,
+                       wrist_cam_offset_m=tuple(spec.wrist_cam_offset_m), wrist_fov_deg=float(cfg.wrist_fov_deg),
+                       gripper_max_opening_m=float(spec.max_opening_m), gripper_pad_offset_m=float(spec.pad_offset_m))
 
 
 def expected_renderer(step: Any) -> Callable[[int, int], VisualReference]:

@@ -10,6 +10,7 @@ import numpy as np
 
 from brickcraft.execution.failures import correct_count, design_poses, failure_counts, is_square
 from brickcraft.execution.step import ExecConfig, StepResult, StepRun, run_step_run, start_step
+from brickcraft.sim.pick_area import layout_for, setup_pick_area
 from brickcraft.sim.privileged import PrivilegeLog
 
 
@@ -37,7 +38,21 @@ class EpisodeResult:
                "bricks_total": self.bricks_total, "retries": self.retries, "cycles": self.cycles,
                "wall_s": self.wall_s, "privileged": self.privileged}
         out.update({f"failures/{k}": v for k, v in self.failures.items()})
+        out.update(pick_metrics([p for s in self.steps for p in s.picks], self.privileged_parts))
         return out
+
+
+def pick_metrics(picks: list, privileged_parts=()) -> dict[str, float]:
+    """The picks' counts: attempts, successes, failures by class, the median localization time (ms, pixel
+    pick), and ``privileged/pick`` (1 when a privileged pick ran: the pose pick or the oracle)."""
+    out: dict[str, float] = {"pick/attempts": len(picks), "pick/ok": sum(p.ok for p in picks),
+                             "privileged/pick": int(any(n.startswith("pick.") for n in privileged_parts))}
+    for cls in sorted({p.failure for p in picks if p.failure}):
+        out[f"pick/failures/{cls}"] = sum(p.failure == cls for p in picks)
+    times = [t for p in picks for t in p.localize_s]
+    if times:
+        out["pick/localize_median_ms"] = float(np.median(times) * 1000.0)
+    return out
 
 
 @dataclass
@@ -83,6 +98,9 @@ def start_episode(world, plan, policy, cfg: ExecConfig | None = None, seed: int 
     first = plan.steps[0]
     if first.tgt.id not in world.bodies:
         world.add_brick(first.tgt, locked=True)
+    if cfg.pick_area is not None and getattr(world, "pick_area", None) is None:  # issue #16: the scattered bricks
+        needed = [(s.tgt.type.name, s.tgt.color) for s in plan.steps[1:]]
+        setup_pick_area(world, layout_for(needed, seed, cfg.pick_area), cfg.pick_area, seed)
     results = [StepResult(first.step_id, first.tgt.id, True, None, 1, 0, 0)]
     best = correct_count(world.engaged(), design, squares)
     return EpisodeRun(world, plan, policy, cfg, int(seed), log, rng, t0, design, squares, results, best, on_cycle,

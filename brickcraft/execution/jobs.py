@@ -21,7 +21,9 @@ from brickcraft.reasoning.plan import AssemblyPlan
 from brickcraft.sim.build import build_world  # the one place execution builds a live world
 from brickcraft.sim.config import WorldConfig
 from brickcraft.sim.interlock import InterlockConfig
+from brickcraft.sim.pick_area import PickAreaConfig, read_layout
 from brickcraft.sim.trial import TrialConfig, make_trial
+from brickcraft.skills.pick import PickConfig
 from brickcraft.skills.scripted import ScriptedConfig, ScriptedExpert
 
 
@@ -41,6 +43,25 @@ class SimConfig:
     capture_xy_mm: float = 3.0
     capture_yaw_deg: float = 5.0
     grasp_force_n: float = 40.0
+    #: issue #16: ``none`` (the plan's bricks come from the feeder), ``scatter`` (laid out in the pick area from the
+    #: trial seed) or the path of a layout file (docs/pick.md)
+    pick_area: str = "none"
+    pick_spares: int = 3
+
+
+def pick_area_config(c: SimConfig) -> PickAreaConfig | None:
+    """The pick area of the flat fields (None for ``none``); a layout file is read and checked here, so a bad one
+    fails before any world is built."""
+    if c.pick_area == "none":
+        return None
+    if c.pick_area == "scatter":
+        return PickAreaConfig(spares=int(c.pick_spares))
+    from brickcraft.paths import resolve_repo_path
+
+    path = str(resolve_repo_path(c.pick_area))
+    cfg = PickAreaConfig(layout=path, spares=int(c.pick_spares))
+    read_layout(path, cfg)  # raises LayoutError naming the file and the bad item
+    return cfg
 
 
 def world_config(c: SimConfig) -> WorldConfig:
@@ -169,8 +190,11 @@ def skill_trial_specs(cases: Sequence[Any], c: SimConfig, placements: int, seed:
             for i, case in enumerate(cases) for k in range(placements)]
 
 
-def episode_specs(plans: Sequence[AssemblyPlan], c: SimConfig, seeds: int, seed: int) -> list[EpisodeJob]:
-    """Episode jobs: every plan x ``seeds`` trial seeds ``seed + k``."""
-    ex = ExecConfig(max_cycles=c.max_cycles, retries=c.retries)
+def episode_specs(plans: Sequence[AssemblyPlan], c: SimConfig, seeds: int, seed: int,
+                  pick: PickConfig | None = None) -> list[EpisodeJob]:
+    """Episode jobs: every plan x ``seeds`` trial seeds ``seed + k`` (``pick``: the pick's config; the pose pick's
+    defaults when None)."""
+    ex = ExecConfig(max_cycles=c.max_cycles, retries=c.retries, pick=pick or PickConfig(),
+                    pick_area=pick_area_config(c))
     return [EpisodeJob(plan, seed + k, world_config(c), trial_config(c), ScriptedConfig(), ex)
             for plan in plans for k in range(seeds)]

@@ -15,8 +15,8 @@ from typing import Any
 from brickcraft.engine.stage import Stage, register
 from brickcraft.execution.episode import EpisodeResult, EpisodeRun, begin_step, end_step, episode_result, \
     start_episode
-from brickcraft.execution.jobs import EpisodeJob, SimConfig, episode_specs, job_policy, open_world, run_job, \
-    skill_trial_specs, trial_config, world_config
+from brickcraft.execution.jobs import EpisodeJob, SimConfig, episode_specs, job_policy, open_world, \
+    pick_area_config, run_job, skill_trial_specs, trial_config, world_config
 from brickcraft.execution.step import ExecConfig, StepRun, begin_attempt, begin_skill, end_attempt, policy_act, \
     track, world_act
 from brickcraft.paths import resolve_repo_path
@@ -55,7 +55,8 @@ class EpisodeOutputs:
 def episode_job(c: EpisodeConfig, plan: AssemblyPlan, seed: int, pick: PickConfig | None) -> EpisodeJob:
     """The episode job of the stage config (a fresh seeded trial world)."""
     return EpisodeJob(plan, seed, world_config(c), trial_config(c),
-                      exec=ExecConfig(max_cycles=c.max_cycles, retries=c.retries, pick=pick or PickConfig()))
+                      exec=ExecConfig(max_cycles=c.max_cycles, retries=c.retries, pick=pick or PickConfig(),
+                                      pick_area=pick_area_config(c)))
 
 
 def open_outputs(c: EpisodeConfig, plan: AssemblyPlan, seed: int, run_dir: Path | None,
@@ -369,8 +370,9 @@ class SkillCasesStage(_RepoInputStage):
 class EpisodeCasesStage(_RepoInputStage):
     """Long-horizon episode specs: each design planned once (default planner) x ``seeds`` trial seeds."""
 
-    version = "1"
-    inputs = {}
+    version = "2"  # 2: optional pick input (issue #16: the pick area's pixels or oracle pick)
+    inputs = {"pick": PickConfig}
+    optional_inputs = frozenset({"pick"})
     outputs = {"specs": list}
     cacheable = False
     input_files = {"designs": "file"}
@@ -381,13 +383,13 @@ class EpisodeCasesStage(_RepoInputStage):
                                                                    "designs/house.yaml", "designs/castle.yaml"])
         seeds: int = 6
 
-    def run(self, ctx):
+    def run(self, ctx, pick=None):
         from brickcraft.bricks.io import load_design
         from brickcraft.reasoning.planner import plan_assembly
 
         c = self.config
         plans = [plan_assembly(load_design(resolve_repo_path(p))) for p in c.designs]  # designs/... from any cwd
-        specs = episode_specs(plans, c, c.seeds, int(getattr(ctx, "seed", 0)))
+        specs = episode_specs(plans, c, c.seeds, int(getattr(ctx, "seed", 0)), pick)
         return {"specs": specs}
 
 

@@ -26,8 +26,10 @@ import numpy as np
 from brickcraft.execution.context import observe, step_context
 from brickcraft.execution.failures import StepEvidence, classify_step, design_poses, is_square
 from brickcraft.execution.handover import run_handover, run_staging_carry
+from brickcraft.execution.picking import PickRecord, clear_leftover, pick_from_area, pick_mode
 from brickcraft.perception.types import PerceptionError
 from brickcraft.sim.interface import Action, Observation, StepContext
+from brickcraft.sim.pick_area import PickAreaConfig
 from brickcraft.sim.privileged import PrivilegeLog
 from brickcraft.skills.pick import PickConfig, pick
 
@@ -51,11 +53,18 @@ class StepResult:
     #: one ``(placed, accepted)`` per visual post-condition: ground truth's verdict beside the pixels' verdict
     #: (false accept: accepted and not placed; false reject: placed and not accepted)
     checks: list[tuple[bool, bool]] = field(default_factory=list)
+    #: one record per pick attempt (mode, outcome, failure class, localization times)
+    picks: list[PickRecord] = field(default_factory=list)
 
 
 @dataclass
 class ExecConfig:
-    """Runner parameters."""
+    """Runner parameters.
+
+    ``pick``: a :class:`PickConfig` (the pose pick: from the feeder, or the oracle in a pick area) or a
+    :class:`~brickcraft.skills.pixel_pick.PixelPickConfig` (the pick from pixels; needs the pick area).
+    ``pick_area``: lay the plan's bricks out in a pick area at the episode's start (None: the feeder).
+    """
 
     max_cycles: int = 200
     retries: int = 2
@@ -63,6 +72,7 @@ class ExecConfig:
     collision_threshold_n: float = 8.0
     stop_on_failure: bool = True
     pick: PickConfig = field(default_factory=PickConfig)
+    pick_area: PickAreaConfig | None = None
 
 
 def target_pose(step):
@@ -117,6 +127,7 @@ class StepRun:
     failures: list[str] = field(default_factory=list)
     details: list[str] = field(default_factory=list)
     checks: list[tuple[bool, bool]] = field(default_factory=list)
+    picks: list[PickRecord] = field(default_factory=list)
     cycles: int = 0
     attempts: int = 0
     skill: SkillRun | None = None
@@ -144,20 +155,31 @@ def _reset_policy(policy, ctx: StepContext, obs: Observation, log: PrivilegeLog)
         policy.reset(ctx, obs)
 
 
-def _pick_attempt(world, tgt, cfg: ExecConfig, rng: np.random.Generator, log: PrivilegeLog) -> tuple[int, str | None]:
-    """Pick the target from wherever it lies; returns (cycles, failure detail or None when held).
+def _pick_attempt(run: StepRun) -> tuple[int, str | None, str]:
+    """Pick the target (see :mod:`brickcraft.execution.picking`); returns (cycles, failure detail or None when
+    held, failure class).
 
-    A failed pick puts a held brick down; a brick out of the workspace or lying where a top grasp cannot take it
-    is discarded, so the feeder supplies a fresh one for the next attempt.
+    From the feeder: a failed pick puts a held brick down; a brick out of the workspace or lying where a top grasp
+    cannot take it is discarded, so the feeder supplies a fresh one for the next attempt. From the pick area: a
+    brick left by a failed attempt is cleared first, then a fresh one is picked.
     """
+    world, tgt, cfg = run.world, run.step.tgt, run.cfg
     if world.held is not None:
         world.release_grasp()
-    res = pick(log.handle("pick.pose"), tgt.id, cfg.pick, rng)  # the pose pick is an oracle
+    if pick_mode(world, cfg.pick) != "feeder":  # raises when the pick and the scene do not fit
+        note = clear_leftover(world, tgt)
+        if note:
+            run.details.append(note)
+        cycles, why, cls, rec = pick_from_area(world, tgt, cfg.pick, run.ctx.calibration, run.log)
+        run.picks.append(rec)
+        return cycles, why, cls
+    res = pick(run.log.handle("pick.pose"), tgt.id, cfg.pick, run.rng)  # the pose pick is an oracle
+    run.picks.append(PickRecord("feeder", res.ok, None if res.ok else "grasp", res.reason))
     if res.ok:
-        return res.cycles, None
+        return res.cycles, None, ""
     if res.discard:  # the feeder supplies a fresh brick next attempt (a simulator operation, like the feeder)
         world.remove_brick(tgt.id)
-    return res.cycles, f"pick: {res.reason}"
+    return res.cycles, f"pick: {res.reason}", "grasp"
 
 
 def start_step(world, step, policy, cfg: ExecConfig | None = None, rng: np.random.Generator | None = None,
@@ -175,7 +197,7 @@ def start_step(world, step, policy, cfg: ExecConfig | None = None, rng: np.rando
 def _finish(run: StepRun, success: bool) -> None:
     failure = None if success else (run.failures[-1] if run.failures else "grasp")
     run.result = StepResult(run.step.step_id, run.step.tgt.id, success, failure, run.attempts, run.attempts - 1,
-                            run.cycles, run.failures, "; ".join(run.details), list(run.checks))
+                            run.cycles, run.failures, "; ".join(run.details), list(run.checks), list(run.picks))
 
 
 def begin_attempt(run: StepRun) -> bool:
@@ -187,13 +209,15 @@ def begin_attempt(run: StepRun) -> bool:
     world, tgt = run.world, run.step.tgt
     run.skill = None
     run.attempts += 1
-    if tgt.id not in world.bodies:
+    feeder = getattr(world, "pick_area", None) is None
+    if feeder and tgt.id not in world.bodies:
         world.spawn_at_feeder(tgt, dpos_m=run.rng.uniform(-0.003, 0.003, 2), dyaw_rad=run.rng.uniform(-0.05, 0.05))
-    if not (run.start_held and run.attempts == 1) and world.held != world.bodies[tgt.id]:
-        c, why = _pick_attempt(world, tgt, run.cfg, run.rng, run.log)
+    held = tgt.id in world.bodies and world.held == world.bodies[tgt.id]
+    if not (run.start_held and run.attempts == 1) and not held:
+        c, why, cls = _pick_attempt(run)
         run.cycles += c
         if why is not None:
-            run.failures.append("grasp")
+            run.failures.append(cls)
             run.details.append(why)
             if run.attempts > run.cfg.retries:
                 _finish(run, False)

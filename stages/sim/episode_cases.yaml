@@ -14,3 +14,5 @@ clutch_per_stud_n: 3.0
 capture_xy_mm: 3.0
 capture_yaw_deg: 5.0
 grasp_force_n: 40.0
+pick_area: none    # none: the feeder; scatter: the plan's bricks + spares laid out in the pick area (issue 16); or a layout file
+pick_spares: 3
