@@ -90,6 +90,11 @@ def completion_by_design(episodes: Sequence) -> dict[str, float]:
     out.update({f"failures/{k}": v for k, v in fails.items()})
     # the visual post-condition against ground truth, where pixels decided the retries
     out.update(visual_check_metrics(c for e in episodes for r in e.steps for c in getattr(r, "checks", ())))
+    # the picks (issue 16): attempts, successes, failures by class, localization time, whether one was privileged
+    from brickcraft.execution.episode import pick_metrics
+
+    parts = {n for e in episodes for n in getattr(e, "privileged_parts", ())}
+    out.update(pick_metrics([p for e in episodes for r in e.steps for p in getattr(r, "picks", ())], parts))
     return out
 
 

@@ -1,4 +1,5 @@
-"""Engine adapters of the evaluation: skill-trial and long-horizon aggregation with reports and charts."""
+"""Engine adapters of the evaluation: skill-trial and long-horizon aggregation with reports and charts, the
+pick evaluation."""
 
 from __future__ import annotations
 
@@ -81,10 +82,14 @@ import tempfile as _tempfile  # noqa: E402
 from pathlib import Path as _Path  # noqa: E402
 from typing import Any  # noqa: E402
 
+from brickcraft.evaluation.pick_eval import (PickTrialResult, PickTrialSpec, pick_report_markdown,  # noqa: E402
+                                             pick_summary, plot_pick_errors, run_pick_trial)
 from brickcraft.evaluation.policies import PolicySpec, policy_label, trial_policy  # noqa: E402
 from brickcraft.execution.episode import EpisodeResult  # noqa: E402
 from brickcraft.execution.jobs import run_job  # noqa: E402
 from brickcraft.perception.pipeline import PerceptionConfig  # noqa: E402
+from brickcraft.skills.oracle_pick import OraclePickConfig  # noqa: E402
+from brickcraft.skills.pixel_pick import PixelPickConfig  # noqa: E402
 
 
 def _policy_stage_class(name: str) -> type[Stage]:
@@ -399,6 +404,81 @@ class CompareControlsStage(Stage):
         if run_dir is not None:
             atomic_write_text(run_dir / "controls_report.md", controls_markdown(m, labels, self.config.title))
             plot_controls(m, labels, run_dir / "controls.png", self.config.title)
+        if hasattr(ctx, "add_metrics"):
+            ctx.add_metrics(m)
+        return {"metrics": m}
+
+
+# -- the pick evaluation (issue #16) ---------------------------------------------------------------------------
+@register("eval.pick_cases")
+class PickCasesStage(Stage):
+    """``trials`` seeded pick-trial specs (seeds ``1000 * seed + i``; the run's ``seed``)."""
+
+    version = "1"
+    outputs = {"specs": list}
+
+    @_dc.dataclass
+    class Config:
+        trials: int = 200
+        min_bricks: int = 5
+        max_bricks: int = 10
+
+    def run(self, ctx):
+        c = self.config
+        if c.trials < 1 or not 1 <= c.min_bricks <= c.max_bricks:
+            raise ValueError(f"eval.pick_cases: need trials >= 1 and 1 <= min_bricks <= max_bricks, got "
+                             f"trials={c.trials} min_bricks={c.min_bricks} max_bricks={c.max_bricks}")
+        base = 1000 * int(getattr(ctx, "seed", 0))
+        return {"specs": [PickTrialSpec(base + i, (int(c.min_bricks), int(c.max_bricks))) for i in range(c.trials)]}
+
+
+@register("eval.pick_trial")
+class PickTrialStage(Stage):
+    """One judged pick trial (:func:`~brickcraft.evaluation.pick_eval.run_pick_trial`); the pick config's kind
+    chooses the skill -- ``pick.pixels`` (with ``variant``: the method or a control) or ``pick.oracle``
+    (privileged)."""
+
+    version = "1"
+    inputs = {"spec": PickTrialSpec, "pick": PixelPickConfig}
+    outputs = {"result": PickTrialResult}
+    cacheable = False
+
+    @_dc.dataclass
+    class Config:
+        variant: str = "full"  # full | survey_only (no close look) | null (a random brick): the controls
+
+    def run(self, ctx, spec, pick):
+        import cv2
+
+        cv2.setNumThreads(1)  # the localization is timed on one core
+        if isinstance(pick, OraclePickConfig):
+            return {"result": run_pick_trial(spec, pick, "oracle")}
+        mode = "pixels" if self.config.variant == "full" else self.config.variant
+        return {"result": run_pick_trial(spec, pick, mode)}
+
+
+@register("eval.pick_metrics")
+class PickMetricsStage(Stage):
+    """The pixel pick beside its oracle and controls on the same seeds: metrics ``<mode>/<name>``,
+    ``pick_report.md`` and ``pick_errors.png`` (the pixel pick's error histograms)."""
+
+    version = "1"
+    inputs = {"pixels": list, "oracle": list, "survey_only": list, "null": list}
+    optional_inputs = frozenset({"oracle", "survey_only", "null"})
+    outputs = {"metrics": dict}
+    cacheable = False
+
+    def run(self, ctx, pixels, oracle=None, survey_only=None, null=None):
+        runs = {k: v for k, v in (("pixels", pixels), ("oracle", oracle), ("survey_only", survey_only),
+                                  ("null", null)) if v}
+        sums = {mode: pick_summary(rs) for mode, rs in runs.items()}
+        failed = {m: [f"seed {r.seed}: {r.request}: {r.failure or 'judged failed'}: {r.reason}" for r in rs
+                      if not (r.grasped and r.identified)] for m, rs in runs.items() if m in ("pixels", "oracle")}
+        m: dict[str, Any] = {f"{mode}/{k}": v for mode, s in sums.items() for k, v in s.items()}
+        run_dir = getattr(ctx, "run_dir", None)
+        if run_dir is not None:
+            atomic_write_text(run_dir / "pick_report.md", pick_report_markdown(sums, failed))
+            plot_pick_errors(pixels, run_dir / "pick_errors.png")
         if hasattr(ctx, "add_metrics"):
             ctx.add_metrics(m)
         return {"metrics": m}
