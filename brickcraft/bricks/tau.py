@@ -107,19 +107,26 @@ class SkillSet:
         taus: the allowed encodings (canonical forms). For ``general`` it lists the Duplo placements for
             display; membership is geometric (:meth:`allows`).
         geometric: when True, any placement where the target interlocks with or abuts the reference is allowed.
+        reach: with ``geometric``, a reference may also stand up to this many studs away in the same or the next
+            layer, not touching the target (``reach`` set, issue 17: the second pier of a bridge is placed
+            relative to the first).
     """
 
     name: str
     taus: frozenset = field(default_factory=frozenset)
     geometric: bool = False
+    reach: int = 0
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "taus", frozenset(t.canonical() for t in self.taus))
 
     def allows(self, ref: Brick, tgt: Brick) -> bool:
-        """True when placing ``tgt`` relative to ``ref`` is a skill in this set (and touches ``ref``)."""
+        """True when placing ``tgt`` relative to ``ref`` is a skill in this set (and touches ``ref``, or lies
+        within ``reach`` studs of it)."""
         if not (interlocked(ref, tgt) or side_contact(ref, tgt)):
-            return False
+            if not (self.geometric and self.reach > 0 and _gap_studs(ref, tgt) <= self.reach
+                    and abs(tgt.pos[2] - ref.pos[2]) <= 1):
+                return False
         return self.geometric or Tau.between(ref, tgt).canonical() in self.taus
 
     def __contains__(self, tau: object) -> bool:
@@ -167,11 +174,25 @@ def _general_taus() -> frozenset:
 
 
 def get_skill_set(name: str, rows: Iterable[Sequence[int]] | None = None) -> SkillSet:
-    """``paper``, ``general``, or a custom set from paper-form ``rows``."""
+    """``paper``, ``general``, ``reach`` (general plus references up to :data:`REACH_STUDS` away), or a custom set
+    from paper-form ``rows``."""
     if rows is not None:
         return SkillSet.from_lists(name, rows)
     if name == "paper":
         return SkillSet.from_lists("paper", PAPER_TAUS)
     if name == "general":
         return SkillSet("general", _general_taus(), geometric=True)
-    raise KeyError(f"unknown skill set {name!r}; known: paper, general (or give taus)")
+    if name == "reach":
+        return SkillSet("reach", _general_taus(), geometric=True, reach=REACH_STUDS)
+    raise KeyError(f"unknown skill set {name!r}; known: paper, general, reach (or give taus)")
+
+
+#: how far (studs, footprint to footprint) the ``reach`` set's reference may stand from the target
+REACH_STUDS = 6
+
+
+def _gap_studs(a: Brick, b: Brick) -> int:
+    """The larger of the x and y gaps between two footprints, in studs (0 when they touch or overlap)."""
+    (ax0, ay0, _), (ax1, ay1, _) = a.box
+    (bx0, by0, _), (bx1, by1, _) = b.box
+    return max(max(bx0 - ax1, ax0 - bx1, 0), max(by0 - ay1, ay0 - by1, 0))

@@ -34,7 +34,14 @@ class PlannerConfig:
         camera_target_m: point the camera looks at, relative to the base centre, m.
         camera_anchor: ``structure`` (eye / target relative to the structure's base centre) or ``baseplate``
             (relative to the baseplate's centre, so the camera does not depend on the bricks).
-        grasp_axis: ``y`` (fingers close along y) or ``x``.
+        grasp_axis: the preferred closing axis of the fingers, ``y`` or ``x`` (world).
+        grasp_choice: ``any`` (issue 17: operability tries every grasp the gripper can make -- a square brick
+            closed along x or y, a 2x4 across its short side or along its long side where the opening allows --
+            preferred axis first, and the plan records the one chosen per step) or ``fixed`` (only
+            ``grasp_axis``, the behaviour before).
+        max_opening_m: the widest pad gap of the gripper (``panda_long``: 80 mm of finger travel less the pads'
+            4.5 mm offsets), m.
+        min_clearance_m: least free gap per side between a pad and the brick when the fingers open over it, m.
         finger_thickness_m: finger size along the grasp axis, m.
         finger_width_m: finger size across the grasp axis (horizontal), m.
         finger_depth_m: how far below the brick's top the fingertips reach, m.
@@ -65,6 +72,9 @@ class PlannerConfig:
     camera_target_m: tuple[float, float, float] = (0.0, 0.0, 0.03)
     camera_anchor: str = "structure"
     grasp_axis: str = "y"
+    grasp_choice: str = "any"
+    max_opening_m: float = 0.071
+    min_clearance_m: float = 0.003
     finger_thickness_m: float = 0.008
     finger_width_m: float = 0.016
     finger_depth_m: float = 0.012
@@ -83,6 +93,8 @@ class PlannerConfig:
     def __post_init__(self) -> None:
         if self.grasp_axis not in ("x", "y"):
             raise ValueError(f"grasp_axis must be 'x' or 'y', got {self.grasp_axis!r}")
+        if self.grasp_choice not in ("any", "fixed"):
+            raise ValueError(f"grasp_choice must be 'any' or 'fixed', got {self.grasp_choice!r}")
         if self.camera_anchor not in ("structure", "baseplate"):
             raise ValueError(f"camera_anchor must be 'structure' or 'baseplate', got {self.camera_anchor!r}")
         if not 0.0 <= self.visible_fraction <= 1.0:
@@ -110,6 +122,15 @@ class PlannerConfig:
     def contact_models(self) -> dict[str, ContactModel]:
         return {"duplo": ContactModel(self.duplo_clutch_n, self.bend_k),
                 "system": ContactModel(self.system_clutch_n, self.bend_k)}
+
+    def grasp_axes(self, extent_m: tuple[float, float]) -> tuple[str, ...]:
+        """The world closing axes to try for a brick of footprint ``extent_m`` (x, y extents, m): across the
+        shorter side first (a 2x4 across its width; a square brick: the preferred axis first), then the other; an
+        axis only where the brick's extent along it fits between the opened pads."""
+        if self.grasp_choice == "fixed":
+            return (self.grasp_axis,)
+        axes = sorted(("x", "y"), key=lambda a: (round(extent_m[0 if a == "x" else 1], 6), a != self.grasp_axis))
+        return tuple(a for a in axes if extent_m[0 if a == "x" else 1] + 2 * self.min_clearance_m <= self.max_opening_m)
 
     def enabled(self) -> tuple[str, ...]:
         """Names of the enabled criteria, in evaluation order (cheap first)."""

@@ -63,13 +63,13 @@ def visible_fraction(boxes: np.ndarray, i: int, occluders: np.ndarray, eye: np.n
     return float(1.0 - segment_hits(eye, pts, boxes[occ]).mean())
 
 
-def swept_boxes(box: np.ndarray, config: PlannerConfig) -> np.ndarray:
+def swept_boxes(box: np.ndarray, config: PlannerConfig, axis: str | None = None) -> np.ndarray:
     """float[K, 2, 3]: the vertical swept volumes, up to the clearance height, of the brick, the two fingers
-    and (with ``config.hand``, K = 4) the hand's palm box, which starts ``hand_above_grasp_m`` above the grasp
-    point and rises with the hand by ``clearance_m``."""
+    closing along world ``axis`` (default ``config.grasp_axis``) and (with ``config.hand``, K = 4) the hand's palm
+    box, which starts ``hand_above_grasp_m`` above the grasp point and rises with the hand by ``clearance_m``."""
     top = box[1, 2] + config.clearance_m
     body = np.array([[box[0, 0], box[0, 1], box[0, 2]], [box[1, 0], box[1, 1], top]])
-    ax = 1 if config.grasp_axis == "y" else 0
+    ax = 1 if (axis or config.grasp_axis) == "y" else 0
     other = 1 - ax
     centre = (box[0, other] + box[1, other]) / 2
     fingers = []
@@ -93,16 +93,36 @@ def swept_boxes(box: np.ndarray, config: PlannerConfig) -> np.ndarray:
     return np.stack([body, *fingers])
 
 
-def operability_blockers(boxes: np.ndarray, i: int, others: np.ndarray, config: PlannerConfig) -> np.ndarray:
-    """Indices (among ``others``) of bricks the swept volume of brick ``i`` and the fingers would hit."""
+def operability_blockers(boxes: np.ndarray, i: int, others: np.ndarray, config: PlannerConfig,
+                         axis: str | None = None) -> np.ndarray:
+    """Indices (among ``others``) of bricks the swept volume of brick ``i`` and the fingers closing along world
+    ``axis`` (default ``config.grasp_axis``) would hit."""
     occ = others[others != i]
     if len(occ) == 0:
         return occ
-    sw = swept_boxes(boxes[i], config)  # [K, 2, 3]
+    sw = swept_boxes(boxes[i], config, axis)  # [K, 2, 3]
     ob = boxes[occ]  # [K, 2, 3]
     inter = (np.minimum(sw[:, None, 1, :], ob[None, :, 1, :]) - np.maximum(sw[:, None, 0, :], ob[None, :, 0, :]))
     hit = (inter > _EPS).all(axis=2).any(axis=0)
     return occ[hit]
+
+
+def grasp_axes_of(boxes: np.ndarray, i: int, config: PlannerConfig) -> tuple[str, ...]:
+    """The closing axes brick ``i`` may be grasped along (:meth:`PlannerConfig.grasp_axes` of its footprint)."""
+    ext = boxes[i, 1] - boxes[i, 0]
+    return config.grasp_axes((float(ext[0]), float(ext[1])))
+
+
+def grasp_choice(boxes: np.ndarray, i: int, others: np.ndarray, config: PlannerConfig
+                 ) -> tuple[str | None, list[tuple[str, np.ndarray]]]:
+    """(the first closing axis whose fingers and hand clear ``others``, []) or (None, the blockers per axis)."""
+    blocked = []
+    for a in grasp_axes_of(boxes, i, config):
+        blk = operability_blockers(boxes, i, others, config, a)
+        if len(blk) == 0:
+            return a, []
+        blocked.append((a, blk))
+    return None, blocked
 
 
 def reference_candidates(structure: Structure, skills: SkillSet) -> list[list[int]]:
@@ -112,9 +132,10 @@ def reference_candidates(structure: Structure, skills: SkillSet) -> list[list[in
     lo = np.array([b.box[0] for b in bricks])
     hi = np.array([b.box[1] for b in bricks])
     out: list[list[int]] = []
+    m = int(getattr(skills, "reach", 0))  # the reach set's references may stand apart
     for t in range(n):
-        near = np.nonzero((lo[:, 0] <= hi[t, 0]) & (hi[:, 0] >= lo[t, 0]) & (lo[:, 1] <= hi[t, 1])
-                          & (hi[:, 1] >= lo[t, 1]) & (np.abs(lo[:, 2] - lo[t, 2]) <= 1))[0]
+        near = np.nonzero((lo[:, 0] <= hi[t, 0] + m) & (hi[:, 0] >= lo[t, 0] - m) & (lo[:, 1] <= hi[t, 1] + m)
+                          & (hi[:, 1] >= lo[t, 1] - m) & (np.abs(lo[:, 2] - lo[t, 2]) <= 1))[0]
         cand = [int(r) for r in near if r != t and skills.allows(bricks[r], bricks[t])]
         # prefer a stacking reference (below), then beside, then the rest; design order breaks ties
         cand.sort(key=lambda r: (-(bricks[t].pos[2] - bricks[r].pos[2]), r))

@@ -258,7 +258,7 @@ _PAD, _TITLE_H = 8, 26
 
 
 def step_caption(plan, step_index: int) -> str:
-    """The title of a step picture: ``step 5: b6 offset on b2 (tau [1, 0, 1, 0, 0, 0])``."""
+    """The title of a step picture: ``step 5: b6 offset on b2 (tau [1, 0, 1, 0, 0, 0], fingers close along y)``."""
     from brickcraft.bricks.tau import skill_name
 
     step = plan.steps[step_index]
@@ -266,7 +266,8 @@ def step_caption(plan, step_index: int) -> str:
     words = {"stack": "on", "stack_offset": "offset on", "beside": "beside"}
     ref = (f" {words.get(skill_name(step.tau), 'relative to')} {step.ref.id}"
            if step.ref is not None and step.tau is not None else "")
-    return f"step {step.step_id}: {step.tgt.id}{ref} ({tau})"
+    grasp = f", fingers close along {step.grasp_axis}" if getattr(step, "grasp_axis", None) else ""
+    return f"step {step.step_id}: {step.tgt.id}{ref} ({tau}{grasp})"
 
 
 def render_step_picture(plan, step_index: int) -> np.ndarray:

@@ -60,7 +60,23 @@ def random_structure(n: int, seed: int, config: PlannerConfig | None = None,
     config = config or PlannerConfig(skills="general", camera_anchor="baseplate")
     if config.camera_anchor != "baseplate":
         raise ValueError("random_structure needs camera_anchor='baseplate' (the final extent is not known)")
-    rng = np.random.default_rng(seed)
+    # a draw can leave a layer with nothing to stand on; it starts over from a stream derived from the seed (the
+    # first try is the seed's own stream, so every structure that built before is unchanged)
+    for attempt in range(20):
+        rng = np.random.default_rng(seed if attempt == 0 else [seed, attempt])
+        try:
+            return _random_structure(n, seed, config, baseplate, p_2x4, p_gap, name, rng)
+        except _Stuck as exc:
+            last = exc
+    raise RuntimeError(f"random_structure: no {n}-brick structure in 20 draws from seed {seed}: {last}")
+
+
+class _Stuck(RuntimeError):
+    pass
+
+
+def _random_structure(n: int, seed: int, config: PlannerConfig, baseplate: tuple[int, int] | None, p_2x4: float,
+                      p_gap: float, name: str, rng: np.random.Generator) -> Structure:
     width = 2 * int(np.ceil(n / 2.5)) + 2
     baseplate = baseplate or (max(24, width + 8), 24)
     skills = config.skill_set()
@@ -71,10 +87,10 @@ def random_structure(n: int, seed: int, config: PlannerConfig | None = None,
     layer = 0
     while len(s) < n:
         if layer > 4 * n:
-            raise RuntimeError(f"random_structure: only {len(s)} of {n} bricks")
+            raise _Stuck(f"only {len(s)} of {n} bricks")
         below = [b for b in s.bricks if b.pos[2] == layer - 1]
         if layer > 0 and not below:
-            raise RuntimeError(f"random_structure: layer {layer - 1} is empty after {len(s)} bricks")
+            raise _Stuck(f"layer {layer - 1} is empty after {len(s)} bricks")
         lo = x_start if layer == 0 else min(b.pos[0] for b in below) - 1
         hi = x_start + width if layer == 0 else max(b.pos[0] + b.footprint[0] for b in below) + 1
         x = lo

@@ -21,6 +21,8 @@ class PlanStep:
         tau: encoding of ``tgt`` relative to ``ref`` (None for the first step).
         before: the structure before the step.
         after: the structure after the step (``before`` plus ``tgt``).
+        grasp_axis: the world axis the fingers close along while placing ``tgt`` (``x`` | ``y``; chosen by the
+            planner's operability check; None for the hand-placed first brick or a plan without the check).
     """
 
     step_id: int
@@ -29,6 +31,7 @@ class PlanStep:
     tau: Tau | None
     before: Structure
     after: Structure
+    grasp_axis: str | None = None
 
 
 def _brick_json(b: Brick | None) -> dict[str, Any] | None:
@@ -60,18 +63,20 @@ class AssemblyPlan:
         return tuple(s.tgt.id for s in self.steps)
 
     @staticmethod
-    def from_order(structure: Structure, order: Sequence[tuple[str, str | None]], skill_set: str = "paper") -> "AssemblyPlan":
-        """Build the plan from ``(target id, reference id or None)`` pairs in build order."""
+    def from_order(structure: Structure, order: Sequence[tuple], skill_set: str = "paper") -> "AssemblyPlan":
+        """Build the plan from ``(target id, reference id or None[, grasp axis])`` tuples in build order."""
         steps: list[PlanStep] = []
         placed: list[Brick] = []
-        for i, (tid, rid) in enumerate(order):
+        for i, item in enumerate(order):
+            tid, rid = item[0], item[1]
+            axis = item[2] if len(item) > 2 else None
             tgt = structure[tid]
             ref = structure[rid] if rid is not None else None
             before = replace(structure, bricks=tuple(placed))
             placed.append(tgt)
             after = replace(structure, bricks=tuple(placed))
             tau = Tau.between(ref, tgt) if ref is not None else None
-            steps.append(PlanStep(i, ref, tgt, tau, before, after))
+            steps.append(PlanStep(i, ref, tgt, tau, before, after, axis))
         return AssemblyPlan(structure, tuple(steps), skill_set)
 
     def to_paper_json(self) -> list[dict[str, Any]]:
@@ -83,6 +88,7 @@ class AssemblyPlan:
                 "b_ref": _brick_json(s.ref),
                 "b_tgt": _brick_json(s.tgt),
                 "task_encoding": s.tau.paper() if s.tau is not None else None,
+                **({"grasp_axis": s.grasp_axis} if s.grasp_axis is not None else {}),
             })
         return out
 
@@ -143,7 +149,10 @@ class AssemblyPlan:
                     pos, rot = Tau.from_paper(enc).apply(placed[rid])
                 tgt = Brick(tid, bt, pos, rot, color)
             placed[tid] = tgt
-            order.append((tid, rid))
+            axis = row.get("grasp_axis")
+            if axis is not None and axis not in ("x", "y"):
+                raise ValueError(f"plan step {k}: grasp_axis must be 'x' or 'y', got {axis!r}")
+            order.append((tid, rid, axis))
         if structure is None:
             structure = Structure(tuple(placed.values()), name="plan")
         return AssemblyPlan.from_order(structure, order, skill_set)

@@ -18,8 +18,8 @@ import numpy as np
 
 from brickcraft.bricks.model import Structure
 from brickcraft.reasoning.config import PlannerConfig, brick_boxes_m, camera_world
-from brickcraft.reasoning.criteria import (nearest_tau, operability_blockers, reference_candidates,
-                                           visible_fraction)
+from brickcraft.reasoning.criteria import (grasp_axes_of, grasp_choice, nearest_tau, operability_blockers,
+                                          reference_candidates, visible_fraction)
 from brickcraft.reasoning.plan import AssemblyPlan
 from brickcraft.reasoning.stability import analyze_stability
 
@@ -55,6 +55,7 @@ class _Search:
     blocked: dict[int, str] = field(default_factory=dict)
     ever_removed: set[int] = field(default_factory=set)
     expanded: int = 0
+    last_axis: str | None = None  # the grasp axis of the last valid removal (the step's closing axis)
 
     def members(self, mask: int) -> np.ndarray:
         return np.array([i for i in range(len(self.boxes)) if mask >> i & 1], dtype=int)
@@ -84,10 +85,14 @@ class _Search:
         if not cfg.connectivity:
             refs = refs or [None]  # type: ignore[list-item]
         members = self.members(mask)
+        axis = None
         if cfg.operability:
-            blk = operability_blockers(self.boxes, b, members, cfg)
-            if len(blk):
-                return None, f"operability: swept volume / fingers hit {', '.join(bricks[k].id for k in blk)}"
+            axis, blocked = grasp_choice(self.boxes, b, members, cfg)
+            if axis is None:
+                return None, "operability: " + ("; ".join(
+                    f"fingers closing along {a} hit {', '.join(bricks[k].id for k in blk)}" for a, blk in blocked)
+                    or "no grasp fits: the brick is wider than the opened gripper along both axes")
+        self.last_axis = axis
         if cfg.observability:
             frac = visible_fraction(self.boxes, b, members, self.eye, cfg.ray_grid)
             if frac < cfg.visible_fraction:
@@ -180,7 +185,7 @@ class _Search:
                 self.blocked.setdefault(b, why)
                 continue
             self.ever_removed.add(b)
-            out.append((b, ref))  # type: ignore[arg-type]
+            out.append((b, ref, self.last_axis))  # type: ignore[arg-type]
             if self.dfs(mask & ~(1 << b), out):
                 return True
             out.pop()
@@ -200,7 +205,10 @@ def _check_precedence_cycles(search: _Search) -> None:
     src, dst = [], []
     blockers: dict[int, list[int]] = {}
     for b in range(n):
-        blk = [int(c) for c in operability_blockers(search.boxes, b, allidx, search.config)]
+        # c must go before b only when c blocks every grasp of b
+        per_axis = [set(int(c) for c in operability_blockers(search.boxes, b, allidx, search.config, a))
+                    for a in grasp_axes_of(search.boxes, b, search.config)]
+        blk = sorted(set.intersection(*per_axis)) if per_axis else []
         blockers[b] = blk
         src += blk
         dst += [b] * len(blk)
@@ -217,7 +225,8 @@ def _check_precedence_cycles(search: _Search) -> None:
         ids = search.structure.bricks
         expl = {ids[b].id: "operability: blocked by " + ", ".join(ids[c].id for c in blockers[b]
                                                                    if label[c] == label[b])
-                           + ", which it blocks in turn (the fingers / swept volumes collide both ways)"
+                           + ", which it blocks in turn (the fingers / swept volumes collide both ways, at every "
+                             "grasp axis)"
                 for b in cyc}
         raise PlanningError(f"{search.structure.name}: no assembly plan: bricks block each other's grasp", expl)
 
@@ -267,9 +276,9 @@ def plan_assembly(structure: Structure, config: PlannerConfig | None = None) -> 
             expl = {"*": "every brick is removable in some state, but no complete order exists "
                          f"({search.expanded} sub-states explored)"}
         raise PlanningError(f"{structure.name}: no assembly plan with skill set {skills.name!r}", expl)
-    remaining = [i for i in range(n) if full >> i & 1 and i not in {b for b, _ in removed}]
+    remaining = [i for i in range(n) if full >> i & 1 and i not in {b for b, _, _ in removed}]
     first = remaining[0]
-    order = [(structure.bricks[first].id, None)]
-    for b, r in reversed(removed):
-        order.append((structure.bricks[b].id, structure.bricks[r].id if r >= 0 else None))
+    order = [(structure.bricks[first].id, None, None)]
+    for b, r, axis in reversed(removed):
+        order.append((structure.bricks[b].id, structure.bricks[r].id if r >= 0 else None, axis))
     return AssemblyPlan.from_order(structure, order, skills.name)

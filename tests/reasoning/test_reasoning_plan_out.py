@@ -180,8 +180,8 @@ def test_step_picture_shows_placed_target_reference_and_faint_rest():
     ex, ey = view.px([draw._proj(x0, y0, (z0 + z1) / 2 * hz)])[0]
     row = img[int(round(ey)), int(ex) - 4:int(ex) + 5].max(axis=1)
     assert (row < 0.15).sum() >= 3
-    # the caption names the step, target, reference and tau
-    assert draw.step_caption(plan, k) == "step 5: b6 offset on b2 (tau [1, 0, 1, 0, 0, 0])"
+    # the caption names the step, target, reference, tau and the grasp axis
+    assert draw.step_caption(plan, k) == "step 5: b6 offset on b2 (tau [1, 0, 1, 0, 0, 0], fingers close along y)"
     assert img[: draw._TITLE_H].min() < 0.3  # the caption is drawn in the band above the frame
 
 

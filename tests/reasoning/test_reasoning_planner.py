@@ -56,12 +56,17 @@ def test_unreachable_brick_in_a_large_design_fails_fast():
 
 
 def test_each_criterion_can_block_and_be_switched_off():
-    # two bricks side by side along y: neither can be gripped while the other stands
+    # two bricks side by side along y: with the fingers always closing along y neither can be gripped while the
+    # other stands; the explanation names the axis and the neighbour
     s = Structure((Brick.make("a", "duplo_2x2", (0, 0, 0)), Brick.make("b", "duplo_2x2", (0, 2, 0))), (24, 24), "pair")
     with pytest.raises(PlanningError) as ei:
-        plan_assembly(s, PlannerConfig(skills="general"))
-    assert all(v.startswith("operability") for v in ei.value.explanation.values())
+        plan_assembly(s, PlannerConfig(skills="general", grasp_choice="fixed"))
+    assert ei.value.explanation["a"].startswith("operability: blocked by b") and "every grasp axis" in str(ei.value)
     assert len(plan_assembly(s, PlannerConfig(skills="general", operability=False))) == 2
+    # grasp-aware (the default): the second brick is closed along x, and the plan says so
+    plan = plan_assembly(s, PlannerConfig(skills="general"))
+    assert len(plan) == 2 and plan.steps[1].grasp_axis == "x"
+    assert plan.to_paper_json()[1]["grasp_axis"] == "x"
     # an unstable design is rejected up front, with the utilization
     long = Structure(tuple([Brick.make("base", "duplo_2x2", (0, 0, 0))]
                            + [Brick.make(f"c{i}", "duplo_2x4", (2 * i, 0, i + 1)) for i in range(9)]), (48, 24), "c")
@@ -92,7 +97,9 @@ def test_paper_json_round_trip():
     rows = json.loads(plan.dumps())
     assert rows[0]["b_ref"] is None and rows[0]["b_tgt"]["brick_id"] == plan.order[0]
     assert all(len(r["task_encoding"]) == 6 for r in rows[1:])
-    assert set(rows[1]) == {"step_id", "b_ref", "b_tgt", "task_encoding"}
+    # the paper's keys, plus the grasp axis chosen by the operability check (issue 17)
+    assert set(rows[1]) == {"step_id", "b_ref", "b_tgt", "task_encoding", "grasp_axis"}
+    assert rows[0].get("grasp_axis") is None and all(r["grasp_axis"] in ("x", "y") for r in rows[1:])
     assert AssemblyPlan.from_paper_json(rows, s) == plan
     decoded = AssemblyPlan.from_paper_json(rows, first_pos=s[plan.order[0]].pos)
     assert [(b.id, b.pos) for b in decoded.structure] == [(st.tgt.id, st.tgt.pos) for st in plan.steps]
