@@ -80,12 +80,22 @@ def clear_leftover(world: Any, tgt: Any) -> str | None:
     return f"cleared the {tgt.id} of the failed attempt"
 
 
-def pick_from_area(world: Any, tgt: Any, cfg: PixelPickConfig, calib: Any,
-                   log: PrivilegeLog) -> tuple[int, str | None, str, PickRecord]:
-    """One pick attempt from the pick area; returns (cycles, failure detail or None, failure class, record)."""
+def grasp_across(tgt: Any, grasp_axis: str | None) -> str | None:
+    """``length`` when the plan closes the fingers along a 2x4's long side at its designed rot, else None."""
+    bt = tgt.type
+    if bt.length == bt.width or grasp_axis is None:
+        return None
+    width_axis = "y" if tgt.rot % 2 == 0 else "x"  # a 2x4's width lies along y at rot 0
+    return None if grasp_axis == width_axis else "length"
+
+
+def pick_from_area(world: Any, tgt: Any, cfg: PixelPickConfig, calib: Any, log: PrivilegeLog,
+                   grasp_axis: str | None = None) -> tuple[int, str | None, str, PickRecord]:
+    """One pick attempt from the pick area (``grasp_axis``: the plan step's closing axis); returns (cycles,
+    failure detail or None, failure class, record)."""
     mode = pick_mode(world, cfg)
     skill = OraclePick(cfg, calib, log.handle("pick.oracle")) if mode == "oracle" else PixelPick(cfg, calib)
-    out = skill.run(WorldArm(world), tgt.type.name, tgt.color)
+    out = skill.run(WorldArm(world), tgt.type.name, tgt.color, grasp_across(tgt, grasp_axis))
     rec = PickRecord(mode, out.ok, out.failure, out.reason, list(out.localize_s), out.grasps)
     if not out.ok:
         if world.held is not None:

@@ -7,8 +7,9 @@ A skill starts with the brick held at a *staging pose*:
   and the plate size; or the nominal workspace camera's look-at point);
 * height a fixed clearance of the held brick's bottom above the structure's *designed* top (the plan's layers and
   brick heights: :func:`designed_top_z_m`; no simulator state);
-* tool yaw uniform within +-20 deg of the nearest seating yaw of the target (:func:`seating_yaw_rad`: the plan's
-  ``rot`` through the pick skill's grasp convention :func:`brickcraft.skills.pick.grasp_yaw`).
+* tool yaw uniform within +-20 deg of the nearest seating yaw of the target (:func:`seating_yaw_rad`: the fingers
+  closing along the step's planned grasp axis; for a plan without one, the designed ``rot`` through the pick
+  skill's grasp convention :func:`brickcraft.skills.pick.grasp_yaw`).
 
 Nothing here reads the target's x/y or the trial's placement offset: with the same seed two different targets get
 the same x/y draw. The start-to-target x/y distance (:func:`start_to_target_xy_m`) is a record for the metrics
@@ -90,9 +91,15 @@ def designed_top_z_m(bricks: Iterable[Brick], calib: Calibration) -> float:
     return top + STUD_HEIGHT_M
 
 
-def seating_yaw_rad(target: Brick, near_rad: float = 0.0) -> float:
-    """The tool yaw that seats ``target`` (its designed rot, fingers across its width) nearest to ``near_rad``."""
+def seating_yaw_rad(target: Brick, near_rad: float = 0.0, grasp_axis: str | None = None) -> float:
+    """The tool yaw that seats ``target`` nearest to ``near_rad``: with the plan's ``grasp_axis`` (issue 17) the
+    fingers close along that world axis (yaw 0 or 90 deg, modulo the fingers' half turn); without one, across the
+    brick's width at its designed rot (the pick's convention)."""
     bt = target.type
+    if grasp_axis is not None:
+        base, period = (0.0 if grasp_axis == "y" else math.pi / 2), math.pi
+        k = round((near_rad - base) / period)
+        return float(base + k * period)
     base = grasp_yaw(target.rot * math.pi / 2.0, bt.length, bt.width)
     period = math.pi / 2 if bt.length == bt.width else math.pi
     k = round((near_rad - base) / period)
@@ -113,7 +120,7 @@ def draw_staging_pose(step: Any, calib: Calibration, seed: int, cfg: StagingConf
     tgt = step.tgt
     bottom_z = designed_top_z_m(step.before, calib) + cfg.clearance_m
     z = bottom_z + tgt.type.height_m / 2.0 + cfg.grasp_z_offset_m
-    return StagingPose(np.array([xy[0], xy[1], z]), seating_yaw_rad(tgt) + dyaw)
+    return StagingPose(np.array([xy[0], xy[1], z]), seating_yaw_rad(tgt, 0.0, getattr(step, "grasp_axis", None)) + dyaw)
 
 
 def start_to_target_xy_m(start: StagingPose, target_pos_m: Sequence[float]) -> float:

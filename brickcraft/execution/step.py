@@ -26,7 +26,7 @@ import numpy as np
 from brickcraft.execution.context import observe, step_context
 from brickcraft.execution.failures import StepEvidence, classify_step, design_poses, is_square
 from brickcraft.execution.handover import run_handover, run_staging_carry
-from brickcraft.execution.picking import PickRecord, clear_leftover, pick_from_area, pick_mode
+from brickcraft.execution.picking import PickRecord, clear_leftover, grasp_across, pick_from_area, pick_mode
 from brickcraft.perception.types import PerceptionError
 from brickcraft.sim.interface import Action, Observation, StepContext
 from brickcraft.sim.pick_area import PickAreaConfig
@@ -170,10 +170,12 @@ def _pick_attempt(run: StepRun) -> tuple[int, str | None, str]:
         note = clear_leftover(world, tgt)
         if note:
             run.details.append(note)
-        cycles, why, cls, rec = pick_from_area(world, tgt, cfg.pick, run.ctx.calibration, run.log)
+        cycles, why, cls, rec = pick_from_area(world, tgt, cfg.pick, run.ctx.calibration, run.log,
+                                               getattr(run.step, "grasp_axis", None))
         run.picks.append(rec)
         return cycles, why, cls
-    res = pick(run.log.handle("pick.pose"), tgt.id, cfg.pick, run.rng)  # the pose pick is an oracle
+    res = pick(run.log.handle("pick.pose"), tgt.id, cfg.pick, run.rng,  # the pose pick is an oracle
+               across=grasp_across(tgt, getattr(run.step, "grasp_axis", None)))
     run.picks.append(PickRecord("feeder", res.ok, None if res.ok else "grasp", res.reason))
     if res.ok:
         return res.cycles, None, ""

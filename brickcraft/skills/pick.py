@@ -139,16 +139,19 @@ def pick_precondition(world, brick_id: str, cfg: PickConfig) -> Condition:
     return upright_condition(world, brick_id, cfg)
 
 
-def grasp_postcondition(world, brick_id: str, cfg: PickConfig, rest_z_m: float | None = None) -> Condition:
-    """Stable grasp: held, lifted with the gripper, upright in the hand, finger opening at the brick's width."""
+def grasp_postcondition(world, brick_id: str, cfg: PickConfig, rest_z_m: float | None = None,
+                        across: str | None = None) -> Condition:
+    """Stable grasp: held, lifted with the gripper, upright in the hand, finger opening at the brick's width (its
+    length when ``across`` is ``length``)."""
     body = world.bodies.get(brick_id)
     if body is None or world.held != body:
         return Condition(False, "brick not held (dropped or never grasped)")
     bt = world.brick_of[body].type
     opening = world.robot.opening_m()
-    if abs(opening - bt.width * bt.pitch_m) > cfg.width_tol_m:
-        return Condition(False, f"finger opening {opening * 1000:.1f} mm does not match width "
-                                f"{bt.width * bt.pitch_m * 1000:.1f} mm")
+    span = (bt.length if across == "length" else bt.width) * bt.pitch_m
+    if abs(opening - span) > cfg.width_tol_m:
+        return Condition(False, f"finger opening {opening * 1000:.1f} mm does not match the brick's "
+                                f"{'length' if across == 'length' else 'width'} {span * 1000:.1f} mm")
     pos, _ = world.brick_pose(brick_id)
     ee, _ = world.robot.ee_pose()
     if np.linalg.norm(pos - ee) > 0.03:
@@ -159,8 +162,9 @@ def grasp_postcondition(world, brick_id: str, cfg: PickConfig, rest_z_m: float |
 
 
 def pick(priv: Privileged, brick_id: str, cfg: PickConfig | None = None, rng: np.random.Generator | None = None,
-         check_visible: bool = True) -> PickResult:
-    """Pick a brick: approach, descend, close, lift; then check the post-condition (``priv``: the handle)."""
+         check_visible: bool = True, across: str | None = None) -> PickResult:
+    """Pick a brick: approach, descend, close, lift; then check the post-condition (``priv``: the handle).
+    ``across="length"``: close the fingers along a 2x4's long side (the plan's grasp axis), else across its width."""
     world = priv.world
     cfg = cfg or PickConfig()
     rng = rng or np.random.default_rng(0)
@@ -173,6 +177,8 @@ def pick(priv: Privileged, brick_id: str, cfg: PickConfig | None = None, rng: np
     pos, yaw = estimate_pose(world, brick_id, rng, cfg)
     rest_z = float(world.brick_pose(brick_id)[0][2])
     gy = grasp_yaw(yaw, bt.length, bt.width)
+    if across == "length" and bt.length != bt.width:
+        gy = (gy + math.pi) % math.pi - math.pi / 2  # a quarter turn: the fingers close along the length
     ee_now, _ = world.robot.ee_pose()
     last = world.control.last_target  # the arm's last command: keep its yaw on the way up
     safe_z = max(float(ee_now[2]), pos[2] + cfg.approach_height_m, cfg.transit_height_m)
@@ -186,7 +192,7 @@ def pick(priv: Privileged, brick_id: str, cfg: PickConfig | None = None, rng: np
         Waypoint(np.array([pos[0], pos[1], pos[2] + cfg.lift_height_m]), gy, 1.0, cfg.speed_mps, name="lift"),
     ]
     cycles = run_waypoints(world, wps)
-    post = grasp_postcondition(world, brick_id, cfg, rest_z)
+    post = grasp_postcondition(world, brick_id, cfg, rest_z, across)
     if not post.ok:
         return _failed(world, brick_id, cfg, post, cycles)
     return PickResult(True, post.reason, cycles, world.robot.opening_m())

@@ -35,12 +35,12 @@ class NullPick(PixelPick):
         super().__init__(cfg, calib)
         self._rng = np.random.default_rng([int(seed), 404])
 
-    def run(self, arm: Arm, btype: str, color: str | None = None) -> PickOutcome:
+    def run(self, arm: Arm, btype: str, color: str | None = None, across: str | None = None) -> PickOutcome:
         seen = [b for b in self.survey(arm, PickOutcome(False, None, "")) if b.upright and b.type]
         if not seen:
-            return super().run(arm, btype, color)
+            return super().run(arm, btype, color, across)
         b = seen[int(self._rng.integers(len(seen)))]
-        return super().run(arm, b.type, b.color)
+        return super().run(arm, b.type, b.color, across)
 
 
 def make_pick(variant: str, cfg: PixelPickConfig, calib, seed: int = 0) -> PixelPick:

@@ -146,17 +146,26 @@ def _inside(points: np.ndarray, centre_xy: np.ndarray, yaw_rad: float, opening_m
 
 
 def choose_grasp(target: BrickDetection, obstacles_xy: np.ndarray, cfg: PixelPickConfig,
-                 prefer_yaw: float = 0.0) -> tuple[Grasp | None, str]:
+                 prefer_yaw: float = 0.0, across: str | None = None,
+                 max_opening_m: float = 0.071) -> tuple[Grasp | None, str]:
     """A collision-free top grasp of ``target`` given the x/y points of everything else near it.
 
     Tool yaws close the fingers across the brick's width (:func:`~brickcraft.skills.pick.grasp_yaw`); a square
-    brick may also be taken across the other side. Each candidate must leave both pads' swept boxes empty of
-    ``obstacles_xy``; among the free ones the yaw nearest ``prefer_yaw``. Returns (grasp, "") or (None, why).
+    brick may also be taken across the other side. ``across="length"`` (a 2x4 the plan places closed along its
+    long side, issue 17): the fingers close along its length instead, pre-opened as wide as the gripper allows.
+    Each candidate must leave both pads' swept boxes empty of ``obstacles_xy``; among the free ones the yaw
+    nearest ``prefer_yaw``. Returns (grasp, "") or (None, why).
     """
     bt = get_brick_type(target.type)
-    opening = bt.width * bt.pitch_m + 2 * cfg.finger_clearance_m
     g0 = grasp_yaw(target.yaw_rad, bt.length, bt.width)
-    yaws = [g0, g0 + math.pi / 2] if bt.length == bt.width else [g0]
+    if bt.length != bt.width and across == "length":
+        opening = min(bt.length * bt.pitch_m + 2 * cfg.finger_clearance_m, max_opening_m)
+        if opening <= bt.length * bt.pitch_m:
+            return None, f"the {target.describe()} is too long for the opened gripper ({max_opening_m * 1000:.0f} mm)"
+        yaws = [g0 + math.pi / 2]
+    else:
+        opening = bt.width * bt.pitch_m + 2 * cfg.finger_clearance_m
+        yaws = [g0, g0 + math.pi / 2] if bt.length == bt.width else [g0]
     yaws = [(y + math.pi / 2) % math.pi - math.pi / 2 for y in yaws]
     free, blocked = [], []
     for y in yaws:
@@ -276,8 +285,9 @@ class PixelPick:
         r = float(np.hypot(b.pos_m[0], b.pos_m[1]))
         return self.cfg.reach_min_m <= r <= self.cfg.reach_max_m
 
-    def run(self, arm: Arm, btype: str, color: str | None = None) -> PickOutcome:
-        """Pick an upright ``btype`` brick (of ``color``, or any colour when None) from the pick area."""
+    def run(self, arm: Arm, btype: str, color: str | None = None, across: str | None = None) -> PickOutcome:
+        """Pick an upright ``btype`` brick (of ``color``, or any colour when None) from the pick area; ``across``:
+        ``length`` to close the fingers along a 2x4's long side (the plan's grasp), else across its width."""
         cfg = self.cfg
         out = PickOutcome(False, None, "")
         get_brick_type(btype)  # an unknown type raises here, naming it
@@ -304,13 +314,15 @@ class PixelPick:
                 if est is None:
                     last_why = f"the close look lost the {cand.describe()}"
                     continue
-                grasp, why = choose_grasp(est, obstacles, cfg, prefer_yaw=seen_yaw)
+                grasp, why = choose_grasp(est, obstacles, cfg, prefer_yaw=seen_yaw, across=across,
+                                          max_opening_m=self.calib.gripper_max_opening_m
+                                          + 2 * self.calib.gripper_pad_offset_m)
                 if grasp is None:
                     last_why = why
                     out.skipped.append(why)
                     continue
                 out.estimate, out.grasp = est, grasp
-                ok, why = self._grasp(arm, grasp, est, out)
+                ok, why = self._grasp(arm, grasp, est, out, across)
                 if ok:
                     out.ok, out.failure = True, None
                     out.reason = f"grasped the {est.describe()}" + \
@@ -333,7 +345,8 @@ class PixelPick:
         out.reason = why
         return out
 
-    def _grasp(self, arm: Arm, g: Grasp, est: BrickDetection, out: PickOutcome) -> tuple[bool, str]:
+    def _grasp(self, arm: Arm, g: Grasp, est: BrickDetection, out: PickOutcome,
+               across: str | None = None) -> tuple[bool, str]:
         cfg, calib = self.cfg, self.calib
         pre = calib.gripper_command(g.opening_m)
         above = g.point_m + np.array([0.0, 0.0, cfg.approach_height_m])
@@ -347,11 +360,11 @@ class PixelPick:
         ])
         obs = arm.observe(("wrist",))
         bt = get_brick_type(est.type)
-        width = bt.width * bt.pitch_m
+        width = (bt.length if across == "length" and bt.length != bt.width else bt.width) * bt.pitch_m
         opening = float(obs.proprio.gripper_opening_m)
         if abs(opening - width) > cfg.width_tol_m:
             why = (f"grasp of the {est.describe()} did not hold: finger opening {opening * 1000:.1f} mm, "
-                   f"the brick is {width * 1000:.0f} mm wide")
+                   f"the brick is {width * 1000:.0f} mm across the grasp")
         else:
             f = obs.frames["wrist"]
             seen = held_in_view(f.depth_m, wrist_camera(calib, obs.proprio, f.rgb.shape[1]), obs.proprio, est.type,

@@ -79,8 +79,10 @@ def target_brick(step, priv: Privileged) -> Brick:
 
 
 def hand_target_for(priv: Privileged, brick_centre_m: np.ndarray, brick_yaw: float,
-                    brick_id: str) -> tuple[np.ndarray, float]:
-    """EE (position, yaw) that puts the held brick at (centre, yaw), given its current offset in the hand."""
+                    brick_id: str, grasp_axis: str | None = None) -> tuple[np.ndarray, float]:
+    """EE (position, yaw) that puts the held brick at (centre, yaw), given its current offset in the hand;
+    ``grasp_axis``: the world axis the plan wants the fingers to close along (x | y), where the brick's symmetry
+    leaves a choice."""
     ee, _ = priv.ee_pose()
     tool_yaw = priv.ee_yaw()
     bpos, bq = priv.brick_pose(brick_id)
@@ -93,6 +95,8 @@ def hand_target_for(priv: Privileged, brick_centre_m: np.ndarray, brick_yaw: flo
     # rather than close the fingers along the row; otherwise the turn nearest the brick's current yaw
     d0 = (brick_yaw - by + period / 2) % period - period / 2
     want = brick_yaw if period == math.pi else (brick_yaw + math.pi / 4) % (math.pi / 2) - math.pi / 4
+    if grasp_axis is not None:  # the plan's closing axis: tool yaw 0 (fingers along y) or 90 deg (along x)
+        want = 0.0 if grasp_axis == "y" else math.pi / 2
 
     def off_axis(d: float) -> float:
         return abs((tool_yaw + d - want + math.pi / 2) % math.pi - math.pi / 2)
@@ -141,7 +145,7 @@ class ScriptedExpert:
         self.target = target_brick(step, priv)
         centre, quat = brick_pose_m(self.target, priv.offset)
         yaw = quat_yaw_rad(quat)
-        ee_pos, seat_yaw = hand_target_for(priv, centre, yaw, held)
+        ee_pos, seat_yaw = hand_target_for(priv, centre, yaw, held, getattr(step, "grasp_axis", None))
         top_z = priv.structure_top_z()
         bt = self.target.type
         held_bottom_below_ee = float(ee_pos[2] - (centre[2] - bt.height_m / 2))

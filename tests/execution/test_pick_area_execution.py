@@ -39,3 +39,15 @@ def test_the_sim_keys_choose_the_pick_area(tmp_path):
     (tmp_path / "bad.json").write_text('[{"type": "duplo_2x2", "color": "red", "x_m": 2.0, "y_m": 0.0}]')
     with pytest.raises(LayoutError, match="leaves the pick area"):
         pick_area_config(SimConfig(pick_area=str(tmp_path / "bad.json")))
+
+
+def test_the_pick_follows_the_plans_grasp_axis():
+    from brickcraft.bricks.model import Brick
+    from brickcraft.execution.picking import grasp_across
+
+    assert grasp_across(Brick.make("a", "duplo_2x2", (0, 0, 0)), "x") is None  # a square: either side
+    long0 = Brick.make("b", "duplo_2x4", (0, 0, 0))
+    assert grasp_across(long0, "y") is None and grasp_across(long0, None) is None  # across its width (along y)
+    assert grasp_across(long0, "x") == "length"
+    long1 = Brick.make("c", "duplo_2x4", (0, 0, 0), rot=1)
+    assert grasp_across(long1, "x") is None and grasp_across(long1, "y") == "length"

@@ -124,3 +124,14 @@ def test_a_fallen_match_is_skipped_and_reported_when_another_stands(world):
     assert out.ok, out.reason
     assert any("fallen over" in n for n in out.skipped) and "skipped" in out.reason
     assert world.brick_of[world.held].id != "side"
+
+
+def test_a_2x4_the_plan_closes_along_its_length_is_grasped_that_way():
+    g, _ = choose_grasp(_det("duplo_2x4", 0.45, -0.3, 0.2), np.zeros((0, 2)), PixelPickConfig(), across="length",
+                        max_opening_m=0.071)
+    assert g is not None  # the fingers close along the brick's length: tool yaw a quarter turn from its yaw
+    assert math.isclose((g.yaw_rad - 0.2 - math.pi / 2) % math.pi, 0.0, abs_tol=1e-9)
+    assert 0.064 < g.opening_m <= 0.071
+    g, why = choose_grasp(_det("duplo_2x4", 0.45, -0.3, 0.2), np.zeros((0, 2)), PixelPickConfig(), across="length",
+                          max_opening_m=0.060)
+    assert g is None and "too long" in why
