@@ -54,13 +54,16 @@ class OutputFolderError(ValueError):
 
 def plan_table(plan: AssemblyPlan) -> str:
     """The plan as a fixed-width text table."""
-    head = f"{'step':>4}  {'target':<8} {'shape':<5} {'color':<11} {'reference':<9} {'pos':<12} task encoding"
+    head = (f"{'step':>4}  {'target':<8} {'shape':<5} {'color':<11} {'reference':<9} {'pos':<12} {'grasp':<5} "
+            f"task encoding")
     lines = [head, "-" * len(head)]
     for s in plan.steps:
         ref = s.ref.id if s.ref is not None else "(hand)"
         enc = str(s.tau.paper()) if s.tau is not None else "-"
         pos = "({},{},{})".format(*s.tgt.pos)
-        lines.append(f"{s.step_id:>4}  {s.tgt.id:<8} {s.tgt.type.shape:<5} {s.tgt.color:<11} {ref:<9} {pos:<12} {enc}")
+        grasp = s.grasp_axis or "-"
+        lines.append(f"{s.step_id:>4}  {s.tgt.id:<8} {s.tgt.type.shape:<5} {s.tgt.color:<11} {ref:<9} {pos:<12} "
+                     f"{grasp:<5} {enc}")
     return "\n".join(lines)
 
 
@@ -174,50 +177,94 @@ def publish_outputs(plan: AssemblyPlan, out: Path, config: PlannerConfig, pictur
     return [out / f.relative_to(staging) for f in files]
 
 
+DESIGN_SUFFIXES = (".yaml", ".yml", ".ldr", ".mpd", ".txt", ".json")
+
+
+def design_files(paths: list[str]) -> list[Path]:
+    """The design files named: files as given, folders expanded to their design files (sorted, not recursive)."""
+    out: list[Path] = []
+    for raw in paths:
+        p = Path(raw)
+        if p.is_dir():
+            found = sorted(f for f in p.iterdir() if f.is_file() and f.suffix.lower() in DESIGN_SUFFIXES)
+            if not found:
+                raise _BadInput(f"{p}: the folder holds no design files ({', '.join(DESIGN_SUFFIXES)})")
+            out += found
+        else:
+            out.append(p)
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the ``plan`` command; returns the exit code."""
-    p = _Parser(prog="brickcraft plan", description="Plan the assembly of a brick design.",
-                epilog="Exit codes: 0 planned, 1 no plan exists, 2 bad input (including an --out folder that holds "
-                       "files this command did not write).")
-    p.add_argument("design", help="design file (.yaml/.yml, .ldr/.mpd, .txt BrickGPT, .json StableLego)")
-    p.add_argument("--skills", default="paper", help="skill set: paper (default) or general")
-    p.add_argument("--out", default=None, help="folder for plan.json, manual.ldr and pictures: new, empty or an "
-                   "earlier plan output; replaced as a whole once every file is written")
+    p = _Parser(prog="brickcraft plan", description="Plan the assembly of brick designs: one file, several, or "
+                "folders of them (one process: the start-up is paid once).",
+                epilog="Exit codes: 0 every design planned, 1 some design has no plan, 2 bad input (a design file "
+                       "that does not load, or an --out folder that holds files this command did not write).")
+    p.add_argument("design", nargs="+", help="design files (.yaml/.yml incl. WorkBenchMark tasks, .ldr/.mpd, .txt "
+                   "BrickGPT, .json StableLego) or folders of them")
+    p.add_argument("--skills", default="paper", help="skill set: paper (default), general, or reach (general plus "
+                   "references a few studs away)")
+    p.add_argument("--out", default=None, help="folder for plan.json, manual.ldr and pictures (several designs: one "
+                   "sub-folder per design): new, empty or an earlier plan output; replaced as a whole once every "
+                   "file is written")
     p.add_argument("--disable", action="append", default=[], choices=list(CRITERIA),
                    help="switch a removal criterion off (repeatable)")
+    p.add_argument("--grasp", default="any", choices=["any", "fixed"],
+                   help="any: try every grasp the gripper can make (default); fixed: fingers always close along y")
     p.add_argument("--no-pictures", action="store_true", help="skip the step and stability pictures")
+    p.add_argument("--quiet", action="store_true", help="several designs: one line per design, no plan tables")
     try:
         args = p.parse_args(sys.argv[1:] if argv is None else argv)
-        if args.skills not in ("paper", "general"):
-            raise _BadInput(f"unknown skill set {args.skills!r}; known: paper, general")
-        config = PlannerConfig(skills=args.skills, **{c: False for c in args.disable})
-        if args.out:  # before planning, so a refused folder costs nothing and prints no table
-            check_out_folder(Path(os.path.realpath(args.out)))
-        structure = load_design(args.design)
+        if args.skills not in ("paper", "general", "reach"):
+            raise _BadInput(f"unknown skill set {args.skills!r}; known: paper, general, reach")
+        config = PlannerConfig(skills=args.skills, grasp_choice=args.grasp, **{c: False for c in args.disable})
+        files = design_files(args.design)
+        batch = len(files) > 1
+        outs = [Path(args.out) / f.stem if batch else Path(args.out) for f in files] if args.out else []
+        if batch and len({o.name for o in outs}) != len(outs):
+            raise _BadInput("two designs share a file name; --out needs one sub-folder per design")
+        for o in outs:  # before planning, so a refused folder costs nothing and prints no table
+            check_out_folder(Path(os.path.realpath(o)))
+        structures = [load_design(f) for f in files]  # a bad one stops the batch before any planning, named
     except (_BadInput, DesignError, OutputFolderError) as exc:
         print(f"brickcraft plan: error: {exc}".splitlines()[0], file=sys.stderr)
         return 2
-    t0 = time.perf_counter()
-    try:
-        plan = plan_assembly(structure, config)
-    except PlanningError as exc:
-        print(f"no plan: {exc}")
-        return 1
-    dt = time.perf_counter() - t0
-    print(f"{structure.name}: {len(structure)} bricks, skill set {config.skills}, planned in {dt * 1000:.0f} ms")
-    print(plan_table(plan))
-    if args.out:
+    planned, times = 0, []
+    for k, structure in enumerate(structures):
+        t0 = time.perf_counter()
         try:
-            files = publish_outputs(plan, Path(args.out), config, pictures=not args.no_pictures)
-        except OutputFolderError as exc:  # changed since the check above (another process wrote there)
-            print(f"brickcraft plan: error: {exc}", file=sys.stderr)
-            return 2
-        except OSError as exc:
-            print(f"brickcraft plan: error: cannot write outputs under {args.out}: {exc}", file=sys.stderr)
-            return 2
-        print(f"wrote {len(files)} files under {args.out} (plan.json, manual.ldr"
-              f"{', steps/*.png, stability.png' if not args.no_pictures else ''})")
-    return 0
+            plan = plan_assembly(structure, config)
+        except PlanningError as exc:
+            times.append(time.perf_counter() - t0)
+            print(f"no plan: {exc}" if not (batch and args.quiet) else
+                  f"{structure.name}: no plan: {str(exc).splitlines()[1].strip() if len(str(exc).splitlines()) > 1 else exc}")
+            continue
+        dt = time.perf_counter() - t0
+        times.append(dt)
+        planned += 1
+        print(f"{structure.name}: {len(structure)} bricks, skill set {config.skills}, planned in {dt * 1000:.0f} ms")
+        if not (batch and args.quiet):
+            print(plan_table(plan))
+        if args.out:
+            try:
+                written = publish_outputs(plan, outs[k], config, pictures=not args.no_pictures)
+            except OutputFolderError as exc:  # changed since the check above (another process wrote there)
+                print(f"brickcraft plan: error: {exc}", file=sys.stderr)
+                return 2
+            except OSError as exc:
+                print(f"brickcraft plan: error: cannot write outputs under {outs[k]}: {exc}", file=sys.stderr)
+                return 2
+            if not batch:
+                print(f"wrote {len(written)} files under {args.out} (plan.json, manual.ldr"
+                      f"{', steps/*.png, stability.png' if not args.no_pictures else ''})")
+    if batch:
+        import statistics
+
+        print(f"planned {planned}/{len(structures)} designs; planning time median "
+              f"{statistics.median(times) * 1000:.1f} ms, max {max(times) * 1000:.1f} ms"
+              + (f"; outputs under {args.out}/<design>/" if args.out else ""))
+    return 0 if planned == len(structures) else 1
 
 
 if __name__ == "__main__":  # pragma: no cover
