@@ -12,7 +12,9 @@ structure those formats cannot hold raises :class:`DesignError` naming the brick
 loss). LDraw colours map as :mod:`brickcraft.bricks.colors` describes (``ldraw_<code>`` beyond its table).
 
 This module holds the entry points, the YAML format and the save-time loss check; LDraw lives in
-:mod:`brickcraft.bricks.ldraw`, StableLego JSON and BrickGPT text in :mod:`brickcraft.bricks.stablelego`.
+:mod:`brickcraft.bricks.ldraw`, StableLego JSON and BrickGPT text in :mod:`brickcraft.bricks.stablelego`,
+WorkBenchMark task files (YAML told apart by content: ``blocks``, no ``bricks``) in
+:mod:`brickcraft.bricks.workbench`; saving always writes our own YAML.
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ from brickcraft.bricks.model import Structure
 from brickcraft.bricks.stablelego import (STABLELEGO_TYPES, _brickgpt_text, _parse_brickgpt, _parse_stablelego,
                                           _stablelego_text)
 from brickcraft.bricks.validate import MAX_BRICKS, DesignError, build_structure
+from brickcraft.bricks.workbench import is_workbench_doc, parse_workbench
 from brickcraft.safeload import BOM, SafeLoadError, load_yaml
 
 __all__ = ["DesignError", "MAX_BRICKS", "load_design", "save_design", "export_ldraw", "ldraw_text",
@@ -43,7 +46,8 @@ _MAX_YAML_NODES = 16 * MAX_BRICKS + 4096
 
 # ----------------------------------------------------------------------------------------------------------- load
 def load_design(path: Union[str, Path]) -> Structure:
-    """Load a design by file extension (.yaml/.yml, .ldr/.mpd, .txt BrickGPT, .json StableLego).
+    """Load a design by file extension (.yaml/.yml, .ldr/.mpd, .txt BrickGPT, .json StableLego); a .yaml/.yml
+    file whose top level has ``blocks`` and no ``bricks`` is a WorkBenchMark task (:mod:`brickcraft.bricks.workbench`).
 
     Raises:
         DesignError: unreadable file, unknown extension, or any validation problem.
@@ -85,6 +89,8 @@ def _parse_yaml(text: str, source: str, name: str) -> Structure:
         raise DesignError(source, [exc.detail + limit]) from None
     if not isinstance(doc, dict):
         raise DesignError(source, ["a design is a mapping with name, baseplate and bricks"])
+    if is_workbench_doc(doc):  # by content: `blocks` and no `bricks` is a WorkBenchMark task
+        return parse_workbench(doc, source, name).structure
     unknown = set(doc) - {"name", "baseplate", "bricks", "description", "meta"}
     if unknown:
         raise DesignError(source, [f"unknown top-level keys {sorted(map(str, unknown))}"])
