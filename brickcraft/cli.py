@@ -57,6 +57,7 @@ def _parser() -> argparse.ArgumentParser:
                    "(default: ./stages)")
     s.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks on errors")
     sub.add_parser("plan", help="plan an assembly (brickcraft plan --help)", add_help=False)
+    sub.add_parser("generate", help="write benchmark-tier designs (brickcraft generate --help)", add_help=False)
     return p
 
 
@@ -66,6 +67,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     pre = argv[: argv.index("plan")] if "plan" in argv else argv
     if "plan" in argv and all(a.startswith("-") for a in pre):
         return _plan(argv[argv.index("plan") + 1:], "--debug" in pre)
+    gpre = argv[: argv.index("generate")] if "generate" in argv else argv
+    if "generate" in argv and all(a.startswith("-") for a in gpre):  # the tier generator's own argument parser
+        from brickcraft.reasoning.tiers import main as generate_main
+
+        return int(generate_main(argv[argv.index("generate") + 1:]) or 0)
     parser = _parser()
     if not argv:
         parser.print_help()
