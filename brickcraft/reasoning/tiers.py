@@ -24,7 +24,7 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Callable, NamedTuple, Sequence
 
@@ -547,6 +547,17 @@ def _check_tier(tier: int) -> None:
         raise ValueError(f"tier must be one of {sorted(TIERS)}, got {tier!r}")
 
 
+def _at_origin(s: Structure) -> Structure:
+    """The design moved so that its footprint starts at stud (0, 0), like the other designs (the trials place it on
+    the baseplate; measured: a design far from the origin sits off the nominal camera's centre and its situated
+    manual does not ground)."""
+    dx = min(b.pos[0] for b in s.bricks)
+    dy = min(b.pos[1] for b in s.bricks)
+    if dx == 0 and dy == 0:
+        return s
+    return replace(s, bricks=tuple(b.moved((b.pos[0] - dx, b.pos[1] - dy, b.pos[2])) for b in s.bricks))
+
+
 def generate_design(tier: int, seed: int, index: int) -> Structure:
     """Design ``index`` of (``tier``, ``seed``), drawn from its own seed (:func:`design_rng`).
 
@@ -575,7 +586,7 @@ def generate_design(tier: int, seed: int, index: int) -> Structure:
             continue
         s = _structure(parts, name)
         if not design_problems(s, tier):
-            return s
+            return _at_origin(s)
     raise RuntimeError(f"{name}: no valid tier {tier} design in {_ATTEMPTS} draws")
 
 

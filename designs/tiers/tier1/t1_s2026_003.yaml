@@ -1,5 +1,5 @@
 name: t1_s2026_003
 baseplate: [12, 12]
 bricks:
-  - {id: b1, type: duplo_2x2, pos: [6, 2, 0], rot: 0, color: green}
-  - {id: b2, type: duplo_2x4, pos: [7, 1, 1], rot: 0, color: green}
+  - {id: b1, type: duplo_2x2, pos: [0, 1, 0], rot: 0, color: green}
+  - {id: b2, type: duplo_2x4, pos: [1, 0, 1], rot: 0, color: green}

@@ -1,5 +1,5 @@
 name: t1_s2026_008
 baseplate: [12, 12]
 bricks:
-  - {id: b1, type: duplo_2x2, pos: [4, 4, 0], rot: 0, color: green}
-  - {id: b2, type: duplo_2x2, pos: [4, 4, 1], rot: 0, color: green}
+  - {id: b1, type: duplo_2x2, pos: [0, 0, 0], rot: 0, color: green}
+  - {id: b2, type: duplo_2x2, pos: [0, 0, 1], rot: 0, color: green}

@@ -1,5 +1,5 @@
 name: t1_s2026_011
 baseplate: [12, 12]
 bricks:
-  - {id: b1, type: duplo_2x2, pos: [3, 6, 0], rot: 0, color: blue}
-  - {id: b2, type: duplo_2x2, pos: [3, 6, 1], rot: 0, color: blue}
+  - {id: b1, type: duplo_2x2, pos: [0, 0, 0], rot: 0, color: blue}
+  - {id: b2, type: duplo_2x2, pos: [0, 0, 1], rot: 0, color: blue}

@@ -1,5 +1,5 @@
 name: t1_s2026_016
 baseplate: [12, 12]
 bricks:
-  - {id: b1, type: duplo_2x4, pos: [6, 6, 0], rot: 1, color: yellow}
-  - {id: b2, type: duplo_2x4, pos: [6, 6, 1], rot: 1, color: yellow}
+  - {id: b1, type: duplo_2x4, pos: [0, 0, 0], rot: 1, color: yellow}
+  - {id: b2, type: duplo_2x4, pos: [0, 0, 1], rot: 1, color: yellow}

@@ -1,5 +1,5 @@
 name: t1_s2026_018
 baseplate: [12, 12]
 bricks:
-  - {id: b1, type: duplo_2x4, pos: [3, 4, 0], rot: 0, color: blue}
-  - {id: b2, type: duplo_2x4, pos: [2, 2, 1], rot: 1, color: red}
+  - {id: b1, type: duplo_2x4, pos: [1, 2, 0], rot: 0, color: blue}
+  - {id: b2, type: duplo_2x4, pos: [0, 0, 1], rot: 1, color: red}

@@ -1,5 +1,5 @@
 name: t1_s2026_022
 baseplate: [12, 12]
 bricks:
-  - {id: b1, type: duplo_2x4, pos: [4, 2, 0], rot: 0, color: red}
-  - {id: b2, type: duplo_2x2, pos: [6, 2, 1], rot: 0, color: yellow}
+  - {id: b1, type: duplo_2x4, pos: [0, 0, 0], rot: 0, color: red}
+  - {id: b2, type: duplo_2x2, pos: [2, 0, 1], rot: 0, color: yellow}

@@ -1,6 +1,6 @@
 name: t2_s2026_001
 baseplate: [12, 12]
 bricks:
-  - {id: b1, type: duplo_2x2, pos: [4, 6, 0], rot: 0, color: red}
-  - {id: b2, type: duplo_2x2, pos: [5, 6, 1], rot: 0, color: red}
-  - {id: b3, type: duplo_2x4, pos: [5, 6, 2], rot: 1, color: red}
+  - {id: b1, type: duplo_2x2, pos: [0, 0, 0], rot: 0, color: red}
+  - {id: b2, type: duplo_2x2, pos: [1, 0, 1], rot: 0, color: red}
+  - {id: b3, type: duplo_2x4, pos: [1, 0, 2], rot: 1, color: red}

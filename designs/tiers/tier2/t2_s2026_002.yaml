@@ -1,6 +1,6 @@
 name: t2_s2026_002
 baseplate: [12, 12]
 bricks:
-  - {id: b1, type: duplo_2x2, pos: [3, 7, 0], rot: 0, color: yellow}
-  - {id: b2, type: duplo_2x2, pos: [2, 8, 1], rot: 0, color: yellow}
-  - {id: b3, type: duplo_2x2, pos: [3, 8, 2], rot: 0, color: yellow}
+  - {id: b1, type: duplo_2x2, pos: [1, 0, 0], rot: 0, color: yellow}
+  - {id: b2, type: duplo_2x2, pos: [0, 1, 1], rot: 0, color: yellow}
+  - {id: b3, type: duplo_2x2, pos: [1, 1, 2], rot: 0, color: yellow}

@@ -1,8 +1,8 @@
 name: t2_s2026_004
 baseplate: [12, 12]
 bricks:
-  - {id: b1, type: duplo_2x4, pos: [3, 2, 0], rot: 1, color: green}
-  - {id: b2, type: duplo_2x2, pos: [2, 2, 1], rot: 0, color: yellow}
-  - {id: b3, type: duplo_2x4, pos: [2, 2, 2], rot: 1, color: green}
-  - {id: b4, type: duplo_2x4, pos: [1, 2, 3], rot: 0, color: green}
-  - {id: b5, type: duplo_2x4, pos: [1, 2, 4], rot: 0, color: yellow}
+  - {id: b1, type: duplo_2x4, pos: [2, 0, 0], rot: 1, color: green}
+  - {id: b2, type: duplo_2x2, pos: [1, 0, 1], rot: 0, color: yellow}
+  - {id: b3, type: duplo_2x4, pos: [1, 0, 2], rot: 1, color: green}
+  - {id: b4, type: duplo_2x4, pos: [0, 0, 3], rot: 0, color: green}
+  - {id: b5, type: duplo_2x4, pos: [0, 0, 4], rot: 0, color: yellow}

@@ -1,7 +1,7 @@
 name: t2_s2026_006
 baseplate: [12, 12]
 bricks:
-  - {id: b1, type: duplo_2x4, pos: [5, 3, 0], rot: 0, color: green}
-  - {id: b2, type: duplo_2x4, pos: [5, 3, 1], rot: 0, color: green}
-  - {id: b3, type: duplo_2x4, pos: [6, 1, 2], rot: 1, color: green}
-  - {id: b4, type: duplo_2x4, pos: [7, 1, 3], rot: 0, color: green}
+  - {id: b1, type: duplo_2x4, pos: [0, 2, 0], rot: 0, color: green}
+  - {id: b2, type: duplo_2x4, pos: [0, 2, 1], rot: 0, color: green}
+  - {id: b3, type: duplo_2x4, pos: [1, 0, 2], rot: 1, color: green}
+  - {id: b4, type: duplo_2x4, pos: [2, 0, 3], rot: 0, color: green}

@@ -1,8 +1,8 @@
 name: t2_s2026_011
 baseplate: [12, 12]
 bricks:
-  - {id: b1, type: duplo_2x2, pos: [3, 4, 0], rot: 0, color: blue}
-  - {id: b2, type: duplo_2x4, pos: [0, 5, 1], rot: 0, color: yellow}
-  - {id: b3, type: duplo_2x4, pos: [1, 4, 2], rot: 1, color: yellow}
-  - {id: b4, type: duplo_2x2, pos: [0, 7, 3], rot: 0, color: red}
-  - {id: b5, type: duplo_2x2, pos: [1, 8, 4], rot: 0, color: yellow}
+  - {id: b1, type: duplo_2x2, pos: [3, 0, 0], rot: 0, color: blue}
+  - {id: b2, type: duplo_2x4, pos: [0, 1, 1], rot: 0, color: yellow}
+  - {id: b3, type: duplo_2x4, pos: [1, 0, 2], rot: 1, color: yellow}
+  - {id: b4, type: duplo_2x2, pos: [0, 3, 3], rot: 0, color: red}
+  - {id: b5, type: duplo_2x2, pos: [1, 4, 4], rot: 0, color: yellow}

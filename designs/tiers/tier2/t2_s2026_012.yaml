@@ -1,7 +1,7 @@
 name: t2_s2026_012
 baseplate: [12, 12]
 bricks:
-  - {id: b1, type: duplo_2x2, pos: [2, 7, 0], rot: 0, color: green}
-  - {id: b2, type: duplo_2x2, pos: [1, 7, 1], rot: 0, color: green}
-  - {id: b3, type: duplo_2x4, pos: [0, 7, 2], rot: 0, color: green}
-  - {id: b4, type: duplo_2x2, pos: [0, 8, 3], rot: 0, color: green}
+  - {id: b1, type: duplo_2x2, pos: [2, 0, 0], rot: 0, color: green}
+  - {id: b2, type: duplo_2x2, pos: [1, 0, 1], rot: 0, color: green}
+  - {id: b3, type: duplo_2x4, pos: [0, 0, 2], rot: 0, color: green}
+  - {id: b4, type: duplo_2x2, pos: [0, 1, 3], rot: 0, color: green}

@@ -1,7 +1,7 @@
 name: t2_s2026_019
 baseplate: [12, 12]
 bricks:
-  - {id: b1, type: duplo_2x2, pos: [5, 7, 0], rot: 0, color: green}
-  - {id: b2, type: duplo_2x4, pos: [5, 6, 1], rot: 1, color: yellow}
-  - {id: b3, type: duplo_2x2, pos: [5, 6, 2], rot: 0, color: red}
-  - {id: b4, type: duplo_2x2, pos: [5, 7, 3], rot: 0, color: red}
+  - {id: b1, type: duplo_2x2, pos: [0, 1, 0], rot: 0, color: green}
+  - {id: b2, type: duplo_2x4, pos: [0, 0, 1], rot: 1, color: yellow}
+  - {id: b3, type: duplo_2x2, pos: [0, 0, 2], rot: 0, color: red}
+  - {id: b4, type: duplo_2x2, pos: [0, 1, 3], rot: 0, color: red}

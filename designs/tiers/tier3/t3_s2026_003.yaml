@@ -1,11 +1,11 @@
 name: t3_s2026_003
 baseplate: [12, 12]
 bricks:
-  - {id: b1, type: duplo_2x2, pos: [5, 7, 0], rot: 0, color: blue}
-  - {id: b2, type: duplo_2x4, pos: [7, 6, 0], rot: 1, color: blue}
-  - {id: b3, type: duplo_2x4, pos: [8, 2, 0], rot: 1, color: blue}
-  - {id: b4, type: duplo_2x4, pos: [6, 0, 0], rot: 1, color: blue}
-  - {id: b5, type: duplo_2x2, pos: [9, 7, 0], rot: 0, color: blue}
-  - {id: b6, type: duplo_2x4, pos: [6, 6, 1], rot: 0, color: blue}
-  - {id: b7, type: duplo_2x4, pos: [7, 8, 1], rot: 0, color: blue}
-  - {id: b8, type: duplo_2x4, pos: [9, 8, 2], rot: 1, color: blue}
+  - {id: b1, type: duplo_2x2, pos: [0, 7, 0], rot: 0, color: blue}
+  - {id: b2, type: duplo_2x4, pos: [2, 6, 0], rot: 1, color: blue}
+  - {id: b3, type: duplo_2x4, pos: [3, 2, 0], rot: 1, color: blue}
+  - {id: b4, type: duplo_2x4, pos: [1, 0, 0], rot: 1, color: blue}
+  - {id: b5, type: duplo_2x2, pos: [4, 7, 0], rot: 0, color: blue}
+  - {id: b6, type: duplo_2x4, pos: [1, 6, 1], rot: 0, color: blue}
+  - {id: b7, type: duplo_2x4, pos: [2, 8, 1], rot: 0, color: blue}
+  - {id: b8, type: duplo_2x4, pos: [4, 8, 2], rot: 1, color: blue}

@@ -1,6 +1,6 @@
 name: t3_s2026_017
 baseplate: [12, 12]
 bricks:
-  - {id: b1, type: duplo_2x2, pos: [3, 5, 0], rot: 0, color: blue}
-  - {id: b2, type: duplo_2x2, pos: [0, 3, 0], rot: 0, color: blue}
-  - {id: b3, type: duplo_2x4, pos: [0, 4, 1], rot: 0, color: blue}
+  - {id: b1, type: duplo_2x2, pos: [3, 2, 0], rot: 0, color: blue}
+  - {id: b2, type: duplo_2x2, pos: [0, 0, 0], rot: 0, color: blue}
+  - {id: b3, type: duplo_2x4, pos: [0, 1, 1], rot: 0, color: blue}

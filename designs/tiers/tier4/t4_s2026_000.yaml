@@ -1,12 +1,12 @@
 name: t4_s2026_000
 baseplate: [12, 12]
 bricks:
-  - {id: b1, type: duplo_2x4, pos: [0, 7, 0], rot: 1, color: blue}
-  - {id: b2, type: duplo_2x4, pos: [2, 7, 0], rot: 1, color: blue}
-  - {id: b3, type: duplo_2x4, pos: [4, 7, 0], rot: 1, color: blue}
-  - {id: b4, type: duplo_2x4, pos: [0, 8, 1], rot: 0, color: blue}
-  - {id: b5, type: duplo_2x2, pos: [4, 8, 1], rot: 0, color: blue}
-  - {id: b6, type: duplo_2x2, pos: [0, 8, 2], rot: 0, color: blue}
-  - {id: b7, type: duplo_2x4, pos: [2, 8, 2], rot: 0, color: blue}
-  - {id: b8, type: duplo_2x4, pos: [0, 8, 3], rot: 0, color: blue}
-  - {id: b9, type: duplo_2x2, pos: [4, 8, 3], rot: 0, color: blue}
+  - {id: b1, type: duplo_2x4, pos: [0, 0, 0], rot: 1, color: blue}
+  - {id: b2, type: duplo_2x4, pos: [2, 0, 0], rot: 1, color: blue}
+  - {id: b3, type: duplo_2x4, pos: [4, 0, 0], rot: 1, color: blue}
+  - {id: b4, type: duplo_2x4, pos: [0, 1, 1], rot: 0, color: blue}
+  - {id: b5, type: duplo_2x2, pos: [4, 1, 1], rot: 0, color: blue}
+  - {id: b6, type: duplo_2x2, pos: [0, 1, 2], rot: 0, color: blue}
+  - {id: b7, type: duplo_2x4, pos: [2, 1, 2], rot: 0, color: blue}
+  - {id: b8, type: duplo_2x4, pos: [0, 1, 3], rot: 0, color: blue}
+  - {id: b9, type: duplo_2x2, pos: [4, 1, 3], rot: 0, color: blue}

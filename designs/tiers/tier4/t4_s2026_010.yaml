@@ -1,10 +1,10 @@
 name: t4_s2026_010
 baseplate: [12, 12]
 bricks:
-  - {id: b1, type: duplo_2x4, pos: [2, 3, 0], rot: 1, color: red}
-  - {id: b2, type: duplo_2x4, pos: [2, 7, 0], rot: 0, color: red}
-  - {id: b3, type: duplo_2x4, pos: [6, 5, 0], rot: 1, color: red}
-  - {id: b4, type: duplo_2x4, pos: [4, 3, 0], rot: 0, color: red}
-  - {id: b5, type: duplo_2x4, pos: [3, 4, 1], rot: 1, color: blue}
-  - {id: b6, type: duplo_2x4, pos: [5, 4, 1], rot: 1, color: blue}
-  - {id: b7, type: duplo_2x2, pos: [4, 5, 2], rot: 0, color: red}
+  - {id: b1, type: duplo_2x4, pos: [0, 0, 0], rot: 1, color: red}
+  - {id: b2, type: duplo_2x4, pos: [0, 4, 0], rot: 0, color: red}
+  - {id: b3, type: duplo_2x4, pos: [4, 2, 0], rot: 1, color: red}
+  - {id: b4, type: duplo_2x4, pos: [2, 0, 0], rot: 0, color: red}
+  - {id: b5, type: duplo_2x4, pos: [1, 1, 1], rot: 1, color: blue}
+  - {id: b6, type: duplo_2x4, pos: [3, 1, 1], rot: 1, color: blue}
+  - {id: b7, type: duplo_2x2, pos: [2, 2, 2], rot: 0, color: red}

@@ -1,11 +1,11 @@
 name: t4_s2026_013
 baseplate: [12, 12]
 bricks:
-  - {id: b1, type: duplo_2x4, pos: [6, 0, 0], rot: 1, color: green}
-  - {id: b2, type: duplo_2x4, pos: [10, 0, 0], rot: 1, color: yellow}
-  - {id: b3, type: duplo_2x4, pos: [6, 0, 1], rot: 1, color: yellow}
-  - {id: b4, type: duplo_2x4, pos: [10, 0, 1], rot: 1, color: red}
-  - {id: b5, type: duplo_2x4, pos: [6, 0, 2], rot: 1, color: blue}
-  - {id: b6, type: duplo_2x4, pos: [10, 0, 2], rot: 1, color: yellow}
-  - {id: b7, type: duplo_2x4, pos: [7, 0, 3], rot: 0, color: green}
-  - {id: b8, type: duplo_2x4, pos: [7, 2, 3], rot: 0, color: yellow}
+  - {id: b1, type: duplo_2x4, pos: [0, 0, 0], rot: 1, color: green}
+  - {id: b2, type: duplo_2x4, pos: [4, 0, 0], rot: 1, color: yellow}
+  - {id: b3, type: duplo_2x4, pos: [0, 0, 1], rot: 1, color: yellow}
+  - {id: b4, type: duplo_2x4, pos: [4, 0, 1], rot: 1, color: red}
+  - {id: b5, type: duplo_2x4, pos: [0, 0, 2], rot: 1, color: blue}
+  - {id: b6, type: duplo_2x4, pos: [4, 0, 2], rot: 1, color: yellow}
+  - {id: b7, type: duplo_2x4, pos: [1, 0, 3], rot: 0, color: green}
+  - {id: b8, type: duplo_2x4, pos: [1, 2, 3], rot: 0, color: yellow}

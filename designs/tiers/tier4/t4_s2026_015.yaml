@@ -1,11 +1,11 @@
 name: t4_s2026_015
 baseplate: [12, 12]
 bricks:
-  - {id: b1, type: duplo_2x2, pos: [2, 5, 0], rot: 0, color: yellow}
-  - {id: b2, type: duplo_2x2, pos: [4, 5, 0], rot: 0, color: yellow}
-  - {id: b3, type: duplo_2x2, pos: [2, 9, 0], rot: 0, color: yellow}
-  - {id: b4, type: duplo_2x2, pos: [4, 9, 0], rot: 0, color: yellow}
-  - {id: b5, type: duplo_2x4, pos: [2, 6, 1], rot: 1, color: green}
-  - {id: b6, type: duplo_2x4, pos: [4, 6, 1], rot: 1, color: green}
-  - {id: b7, type: duplo_2x4, pos: [2, 6, 2], rot: 0, color: blue}
-  - {id: b8, type: duplo_2x2, pos: [3, 6, 3], rot: 0, color: green}
+  - {id: b1, type: duplo_2x2, pos: [0, 0, 0], rot: 0, color: yellow}
+  - {id: b2, type: duplo_2x2, pos: [2, 0, 0], rot: 0, color: yellow}
+  - {id: b3, type: duplo_2x2, pos: [0, 4, 0], rot: 0, color: yellow}
+  - {id: b4, type: duplo_2x2, pos: [2, 4, 0], rot: 0, color: yellow}
+  - {id: b5, type: duplo_2x4, pos: [0, 1, 1], rot: 1, color: green}
+  - {id: b6, type: duplo_2x4, pos: [2, 1, 1], rot: 1, color: green}
+  - {id: b7, type: duplo_2x4, pos: [0, 1, 2], rot: 0, color: blue}
+  - {id: b8, type: duplo_2x2, pos: [1, 1, 3], rot: 0, color: green}

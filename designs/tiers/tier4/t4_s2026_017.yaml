@@ -1,9 +1,9 @@
 name: t4_s2026_017
 baseplate: [12, 12]
 bricks:
-  - {id: b1, type: duplo_2x4, pos: [4, 2, 0], rot: 1, color: green}
-  - {id: b2, type: duplo_2x4, pos: [8, 2, 0], rot: 1, color: yellow}
-  - {id: b3, type: duplo_2x4, pos: [5, 2, 1], rot: 0, color: blue}
-  - {id: b4, type: duplo_2x4, pos: [5, 4, 1], rot: 0, color: green}
-  - {id: b5, type: duplo_2x2, pos: [5, 2, 2], rot: 0, color: red}
-  - {id: b6, type: duplo_2x2, pos: [5, 4, 2], rot: 0, color: red}
+  - {id: b1, type: duplo_2x4, pos: [0, 0, 0], rot: 1, color: green}
+  - {id: b2, type: duplo_2x4, pos: [4, 0, 0], rot: 1, color: yellow}
+  - {id: b3, type: duplo_2x4, pos: [1, 0, 1], rot: 0, color: blue}
+  - {id: b4, type: duplo_2x4, pos: [1, 2, 1], rot: 0, color: green}
+  - {id: b5, type: duplo_2x2, pos: [1, 0, 2], rot: 0, color: red}
+  - {id: b6, type: duplo_2x2, pos: [1, 2, 2], rot: 0, color: red}

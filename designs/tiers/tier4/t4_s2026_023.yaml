@@ -1,11 +1,11 @@
 name: t4_s2026_023
 baseplate: [12, 12]
 bricks:
-  - {id: b1, type: duplo_2x2, pos: [6, 4, 0], rot: 0, color: yellow}
-  - {id: b2, type: duplo_2x2, pos: [8, 4, 0], rot: 0, color: red}
-  - {id: b3, type: duplo_2x2, pos: [6, 8, 0], rot: 0, color: yellow}
-  - {id: b4, type: duplo_2x2, pos: [8, 8, 0], rot: 0, color: blue}
-  - {id: b5, type: duplo_2x4, pos: [6, 5, 1], rot: 1, color: yellow}
-  - {id: b6, type: duplo_2x4, pos: [8, 5, 1], rot: 1, color: green}
-  - {id: b7, type: duplo_2x4, pos: [6, 6, 2], rot: 0, color: yellow}
-  - {id: b8, type: duplo_2x4, pos: [6, 6, 3], rot: 0, color: yellow}
+  - {id: b1, type: duplo_2x2, pos: [0, 0, 0], rot: 0, color: yellow}
+  - {id: b2, type: duplo_2x2, pos: [2, 0, 0], rot: 0, color: red}
+  - {id: b3, type: duplo_2x2, pos: [0, 4, 0], rot: 0, color: yellow}
+  - {id: b4, type: duplo_2x2, pos: [2, 4, 0], rot: 0, color: blue}
+  - {id: b5, type: duplo_2x4, pos: [0, 1, 1], rot: 1, color: yellow}
+  - {id: b6, type: duplo_2x4, pos: [2, 1, 1], rot: 1, color: green}
+  - {id: b7, type: duplo_2x4, pos: [0, 2, 2], rot: 0, color: yellow}
+  - {id: b8, type: duplo_2x4, pos: [0, 2, 3], rot: 0, color: yellow}
