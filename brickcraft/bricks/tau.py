@@ -107,9 +107,9 @@ class SkillSet:
         taus: the allowed encodings (canonical forms). For ``general`` it lists the Duplo placements for
             display; membership is geometric (:meth:`allows`).
         geometric: when True, any placement where the target interlocks with or abuts the reference is allowed.
-        reach: with ``geometric``, a reference may also stand up to this many studs away in the same or the next
-            layer, not touching the target (``reach`` set, issue 17: the second pier of a bridge is placed
-            relative to the first).
+        reach: a reference may also stand up to this many studs away in the same or the next layer, not touching
+            the target (the ``reach`` set and derived sets, issue 17: the second pier of a bridge is placed relative
+            to the first); a listed set still needs the placement's tau in ``taus``.
     """
 
     name: str
@@ -124,8 +124,7 @@ class SkillSet:
         """True when placing ``tgt`` relative to ``ref`` is a skill in this set (and touches ``ref``, or lies
         within ``reach`` studs of it)."""
         if not (interlocked(ref, tgt) or side_contact(ref, tgt)):
-            if not (self.geometric and self.reach > 0 and _gap_studs(ref, tgt) <= self.reach
-                    and abs(tgt.pos[2] - ref.pos[2]) <= 1):
+            if not (self.reach > 0 and _gap_studs(ref, tgt) <= self.reach and abs(tgt.pos[2] - ref.pos[2]) <= 1):
                 return False
         return self.geometric or Tau.between(ref, tgt).canonical() in self.taus
 
@@ -133,9 +132,9 @@ class SkillSet:
         return isinstance(tau, Tau) and tau.canonical() in self.taus
 
     @staticmethod
-    def from_lists(name: str, rows: Iterable[Sequence[int]]) -> "SkillSet":
+    def from_lists(name: str, rows: Iterable[Sequence[int]], reach: int = 0) -> "SkillSet":
         """Build from paper-form rows (``[dx, dy, dz, dtheta, ref_is_2x4, tgt_is_2x4]``)."""
-        return SkillSet(name, frozenset(Tau.from_paper(r) for r in rows))
+        return SkillSet(name, frozenset(Tau.from_paper(r) for r in rows), reach=int(reach))
 
     def to_lists(self) -> list[list[int]]:
         """Paper-form rows, sorted."""
@@ -173,11 +172,11 @@ def _general_taus() -> frozenset:
     return frozenset(out)
 
 
-def get_skill_set(name: str, rows: Iterable[Sequence[int]] | None = None) -> SkillSet:
+def get_skill_set(name: str, rows: Iterable[Sequence[int]] | None = None, reach: int = 0) -> SkillSet:
     """``paper``, ``general``, ``reach`` (general plus references up to :data:`REACH_STUDS` away), or a custom set
     from paper-form ``rows``."""
     if rows is not None:
-        return SkillSet.from_lists(name, rows)
+        return SkillSet.from_lists(name, rows, reach)
     if name == "paper":
         return SkillSet.from_lists("paper", PAPER_TAUS)
     if name == "general":

@@ -26,6 +26,10 @@ class PlannerConfig:
     Attributes:
         skills: skill set name (``paper``, ``general``) or a custom name used with ``taus``.
         taus: custom skill set rows ``[dx, dy, dz, dtheta, ref_is_2x4, tgt_is_2x4]`` (None: by name).
+        prefer_taus: rows of taus whose references the planner tries first (growing a skill set: reuse what it
+            has); None: none preferred.
+        reach: with ``taus``, how many studs away a reference that the target does not touch may stand (0: it must
+            touch; a derived set such as ``T_general`` keeps the far placements it was derived with).
         connectivity, observability, operability, stability: criteria toggles.
         visible_fraction: least visible fraction of a brick's camera-facing surface (0..1).
         ray_grid: sample points per face edge for the ray casts (grid ray_grid x ray_grid per face).
@@ -62,6 +66,8 @@ class PlannerConfig:
 
     skills: str = "paper"
     taus: Sequence[Sequence[int]] | None = None
+    reach: int = 0
+    prefer_taus: Sequence[Sequence[int]] | None = None
     connectivity: bool = True
     observability: bool = True
     operability: bool = True
@@ -105,6 +111,8 @@ class PlannerConfig:
         object.__setattr__(self, "camera_target_m", tuple(float(v) for v in self.camera_target_m))
         if self.taus is not None:
             object.__setattr__(self, "taus", tuple(tuple(int(v) for v in r) for r in self.taus))
+        if self.prefer_taus is not None:
+            object.__setattr__(self, "prefer_taus", tuple(tuple(int(v) for v in r) for r in self.prefer_taus))
 
     @staticmethod
     def from_mapping(m: Mapping[str, Any]) -> "PlannerConfig":
@@ -115,9 +123,15 @@ class PlannerConfig:
             raise ValueError(f"unknown planner config keys {sorted(bad)}; known: {sorted(known)}")
         return PlannerConfig(**dict(m))
 
+    def preferred(self) -> frozenset:
+        """The canonical taus of ``prefer_taus``."""
+        from brickcraft.bricks.tau import Tau
+
+        return frozenset(Tau.from_paper(r).canonical() for r in self.prefer_taus or ())
+
     def skill_set(self) -> SkillSet:
         """The skill set T."""
-        return get_skill_set(self.skills, self.taus)
+        return get_skill_set(self.skills, self.taus, self.reach)
 
     def contact_models(self) -> dict[str, ContactModel]:
         return {"duplo": ContactModel(self.duplo_clutch_n, self.bend_k),

@@ -125,8 +125,9 @@ def grasp_choice(boxes: np.ndarray, i: int, others: np.ndarray, config: PlannerC
     return None, blocked
 
 
-def reference_candidates(structure: Structure, skills: SkillSet) -> list[list[int]]:
-    """For each brick index, the indices of bricks it may be placed relative to (rel in T), nearest first."""
+def reference_candidates(structure: Structure, skills: SkillSet, prefer: frozenset = frozenset()) -> list[list[int]]:
+    """For each brick index, the indices of bricks it may be placed relative to (rel in T), nearest first
+    (``prefer``: canonical taus whose references come first)."""
     bricks = structure.bricks
     n = len(bricks)
     lo = np.array([b.box[0] for b in bricks])
@@ -137,8 +138,10 @@ def reference_candidates(structure: Structure, skills: SkillSet) -> list[list[in
         near = np.nonzero((lo[:, 0] <= hi[t, 0] + m) & (hi[:, 0] >= lo[t, 0] - m) & (lo[:, 1] <= hi[t, 1] + m)
                           & (hi[:, 1] >= lo[t, 1] - m) & (np.abs(lo[:, 2] - lo[t, 2]) <= 1))[0]
         cand = [int(r) for r in near if r != t and skills.allows(bricks[r], bricks[t])]
-        # prefer a stacking reference (below), then beside, then the rest; design order breaks ties
-        cand.sort(key=lambda r: (-(bricks[t].pos[2] - bricks[r].pos[2]), r))
+        # prefer a reference whose tau is in ``prefer`` (a skill set being grown), then a stacking reference
+        # (below), then beside, then the rest; design order breaks ties
+        cand.sort(key=lambda r: (bool(prefer) and Tau.between(bricks[r], bricks[t]).canonical() not in prefer,
+                                 -(bricks[t].pos[2] - bricks[r].pos[2]), r))
         out.append(cand)
     return out
 

@@ -245,7 +245,7 @@ def plan_assembly(structure: Structure, config: PlannerConfig | None = None) -> 
     skills = config.skill_set()
     full = (1 << n) - 1
     search = _Search(structure, config, brick_boxes_m(structure), camera_world(structure, config)[0],
-                     reference_candidates(structure, skills),
+                     reference_candidates(structure, skills, config.preferred()),
                      sorted(range(n), key=lambda i: (-structure.bricks[i].pos[2], -i)), skills)
     if config.stability:
         ok, u = search.stable(full)
