@@ -72,7 +72,13 @@ def target_brick(step, priv: Privileged) -> Brick:
     tgt = step.tgt
     if step.ref is not None and step.tau is not None:
         eng = priv.engaged().get(step.ref.id)
-        ref = step.ref.moved(eng[0], eng[1]) if eng is not None else step.ref
+        ref = step.ref
+        if eng is not None:
+            # a reference's engaged rot is its design rot modulo its symmetry (a square brick seats at any quarter
+            # turn, a 2x4 at either half turn): tau's turn was taken from the design rot
+            sym = 1 if ref.type.length == ref.type.width else 2
+            rot = ref.rot if (eng[1] - ref.rot) % sym == 0 else eng[1]
+            ref = ref.moved(eng[0], rot)
         pos, rot = step.tau.apply(ref)
         return tgt.moved(pos, rot)
     return tgt
