@@ -32,6 +32,8 @@ class EpisodeResult:
     #: 1 when a privileged part ran (pose pick, scripted expert, oracle perception, handover; see ``used``)
     privileged: int = 0
     privileged_parts: tuple[str, ...] = ()
+    #: spares laid out in the pick area (None without one; fewer than asked when a large design fills it)
+    pick_area_spares: int | None = None
 
     def metrics(self) -> dict[str, float]:
         out = {"completion_rate": self.completion_rate, "bricks_placed": self.bricks_placed,
@@ -39,6 +41,8 @@ class EpisodeResult:
                "wall_s": self.wall_s, "privileged": self.privileged}
         out.update({f"failures/{k}": v for k, v in self.failures.items()})
         out.update(pick_metrics([p for s in self.steps for p in s.picks], self.privileged_parts))
+        if self.pick_area_spares is not None:
+            out["pick_area/spares"] = self.pick_area_spares
         return out
 
 
@@ -100,7 +104,8 @@ def start_episode(world, plan, policy, cfg: ExecConfig | None = None, seed: int 
         world.add_brick(first.tgt, locked=True)
     if cfg.pick_area is not None and getattr(world, "pick_area", None) is None:  # issue #16: the scattered bricks
         needed = [(s.tgt.type.name, s.tgt.color) for s in plan.steps[1:]]
-        setup_pick_area(world, layout_for(needed, seed, cfg.pick_area), cfg.pick_area, seed)
+        area = setup_pick_area(world, layout_for(needed, seed, cfg.pick_area), cfg.pick_area, seed)
+        area.spares = len(area.items) - len(needed)
     results = [StepResult(first.step_id, first.tgt.id, True, None, 1, 0, 0)]
     best = correct_count(world.engaged(), design, squares)
     return EpisodeRun(world, plan, policy, cfg, int(seed), log, rng, t0, design, squares, results, best, on_cycle,
@@ -133,7 +138,8 @@ def episode_result(ep: EpisodeRun) -> EpisodeResult:
     return EpisodeResult(ep.best / total if total else 0.0, ep.best, total, sum(r.retries for r in results),
                          failure_counts(all_fail), results, sum(r.cycles for r in results),
                          time.perf_counter() - ep.t0, ep.plan.structure.name, ep.seed, ep.log.privileged,
-                         tuple(sorted(ep.log.used)))
+                         tuple(sorted(ep.log.used)),
+                         getattr(getattr(ep.world, "pick_area", None), "spares", None))
 
 
 def execute_plan(world, plan, policy, cfg: ExecConfig | None = None, seed: int = 0,

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Iterable
 
@@ -321,13 +321,25 @@ class PickArea:
     nominal_camera: CameraModel
     items: list[LayoutItem]
     ids: list[str] = field(default_factory=list)
+    spares: int = 0
 
 
 def layout_for(needed: Iterable[tuple[str, str]], seed: int, cfg: PickAreaConfig) -> list[LayoutItem]:
-    """The layout of ``cfg``: drawn from ``seed`` (``layout: scatter``) or read from the file ``cfg.layout``."""
-    if cfg.layout == "scatter":
-        return draw_layout(needed, seed, cfg)
-    return read_layout(cfg.layout, cfg)
+    """The layout of ``cfg``: drawn from ``seed`` (``layout: scatter``) or read from the file ``cfg.layout``.
+
+    A scatter that does not fit with ``cfg.spares`` spares is drawn with one spare fewer, down to none (a large
+    design fills the area); the area's ``spares`` says how many it got. Raises :class:`LayoutError` when even the
+    needed bricks alone do not fit."""
+    if cfg.layout != "scatter":
+        return read_layout(cfg.layout, cfg)
+    needed = list(needed)
+    for spares in range(cfg.spares, -1, -1):
+        try:
+            return draw_layout(needed, seed, replace(cfg, spares=spares), restarts=40 if spares == 0 else 8)
+        except LayoutError:
+            if spares == 0:
+                raise
+    raise AssertionError("unreachable")
 
 
 def setup_pick_area(world, items: Iterable[LayoutItem], cfg: PickAreaConfig | None = None, seed: int = 0,
