@@ -482,3 +482,67 @@ class PickMetricsStage(Stage):
         if hasattr(ctx, "add_metrics"):
             ctx.add_metrics(m)
         return {"metrics": m}
+
+
+# -- the tier evaluation (issue #17) ------------------------------------------------------------------------------
+from brickcraft.evaluation.tiers_eval import (design_paths, plan_designs, plot_tiers, tier_metrics,  # noqa: E402
+                                              tier_report_markdown)
+from brickcraft.execution.jobs import SimConfig, episode_specs  # noqa: E402
+from brickcraft.skills.pick import PickConfig  # noqa: E402
+
+
+@register("eval.tier_cases")
+class TierCasesStage(Stage):
+    """Plan every design of ``designs`` (files or folders) with ``planner`` (PlannerConfig keys); the planned ones
+    become episode specs (x ``seeds``, the sim keys as ``sim.episode_cases``), the unplanned ones stay in
+    ``designs`` with the planner's reason."""
+
+    version = "1"
+    inputs = {"pick": PickConfig}
+    optional_inputs = frozenset({"pick"})
+    outputs = {"specs": list, "designs": list}
+    cacheable = False
+
+    @_dc.dataclass
+    class Config(SimConfig):
+        designs: list = _dc.field(default_factory=lambda: ["designs/tiers/tier1", "designs/tiers/tier2",
+                                                           "designs/tiers/tier3", "designs/tiers/tier4"])
+        seeds: int = 1
+        planner: dict = _dc.field(default_factory=lambda: {"skills": "reach"})
+
+    def run(self, ctx, pick=None):
+        from brickcraft.reasoning.config import PlannerConfig
+
+        c = self.config
+        cfg = PlannerConfig.from_mapping(dict(c.planner))
+        designs = plan_designs(design_paths(list(c.designs), resolve_repo_path), cfg)
+        plans = [d.plan for d in designs if d.planned]
+        specs = episode_specs(plans, c, c.seeds, int(getattr(ctx, "seed", 0)), pick)
+        log = getattr(ctx, "log", None)
+        if log is not None:
+            log.info("tier cases: %d designs, %d planned, %d episodes", len(designs), len(plans), len(specs))
+        for d in designs:  # the plans travel in the specs; the records keep what the report needs
+            d.plan = True if d.planned else None
+        return {"specs": specs, "designs": designs}
+
+
+@register("eval.tier_metrics")
+class TierMetricsStage(Stage):
+    """Per tier: planning success, full-build success, completion, failure classes; writes ``tier_report.md`` and
+    ``tiers.png``."""
+
+    version = "1"
+    inputs = {"designs": list, "episodes": list, "label": str}
+    optional_inputs = frozenset({"label"})
+    outputs = {"metrics": dict}
+    cacheable = False
+
+    def run(self, ctx, designs, episodes, label=None):
+        m = tier_metrics(designs, episodes)
+        run_dir = getattr(ctx, "run_dir", None)
+        if run_dir is not None:
+            atomic_write_text(run_dir / "tier_report.md", tier_report_markdown(m, designs, label or ""))
+            plot_tiers(m, run_dir / "tiers.png", f"Tier evaluation — {label}" if label else "Tier evaluation")
+        if hasattr(ctx, "add_metrics"):
+            ctx.add_metrics(m)
+        return {"metrics": m}

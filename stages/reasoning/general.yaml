@@ -10,7 +10,10 @@ ray_grid: 3
 camera_eye_m: [0.0, -0.45, 0.25]     # relative to the structure's base centre: from -y, 0.45 m away, 0.25 m up
 camera_target_m: [0.0, 0.0, 0.03]
 camera_anchor: structure
-grasp_axis: y                         # fingers close along y
+grasp_axis: y                         # the preferred closing axis of the fingers
+grasp_choice: any                     # any: every grasp the gripper can make (issue 17); fixed: only grasp_axis
+max_opening_m: 0.071                  # widest pad gap (panda_long)
+min_clearance_m: 0.003                # least free gap per side when the fingers open over a brick
 finger_thickness_m: 0.008
 finger_width_m: 0.016
 finger_depth_m: 0.012
