@@ -10,7 +10,7 @@ import numpy as np
 
 from brickcraft.execution.failures import correct_count, design_poses, failure_counts, is_square
 from brickcraft.execution.step import ExecConfig, StepResult, StepRun, run_step_run, start_step
-from brickcraft.sim.pick_area import layout_for, setup_pick_area
+from brickcraft.sim.pick_area import fit_layout, layout_for, setup_pick_area
 from brickcraft.sim.privileged import PrivilegeLog
 
 
@@ -104,7 +104,11 @@ def start_episode(world, plan, policy, cfg: ExecConfig | None = None, seed: int 
         world.add_brick(first.tgt, locked=True)
     if cfg.pick_area is not None and getattr(world, "pick_area", None) is None:  # issue #16: the scattered bricks
         needed = [(s.tgt.type.name, s.tgt.color) for s in plan.steps[1:]]
-        area = setup_pick_area(world, layout_for(needed, seed, cfg.pick_area), cfg.pick_area, seed)
+        if cfg.pick_area.layout == "scatter":
+            items, area_cfg = fit_layout(needed, seed, cfg.pick_area)  # a large design: fewer spares, a larger area
+        else:
+            items, area_cfg = layout_for(needed, seed, cfg.pick_area), cfg.pick_area
+        area = setup_pick_area(world, items, area_cfg, seed)
         area.spares = len(area.items) - len(needed)
     results = [StepResult(first.step_id, first.tgt.id, True, None, 1, 0, 0)]
     best = correct_count(world.engaged(), design, squares)

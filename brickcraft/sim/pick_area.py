@@ -332,14 +332,26 @@ def layout_for(needed: Iterable[tuple[str, str]], seed: int, cfg: PickAreaConfig
     needed bricks alone do not fit."""
     if cfg.layout != "scatter":
         return read_layout(cfg.layout, cfg)
-    needed = list(needed)
-    for spares in range(cfg.spares, -1, -1):
-        try:
-            return draw_layout(needed, seed, replace(cfg, spares=spares), restarts=40 if spares == 0 else 8)
-        except LayoutError:
-            if spares == 0:
-                raise
-    raise AssertionError("unreachable")
+    return fit_layout(list(needed), seed, cfg)[0]
+
+
+def fit_layout(needed: list[tuple[str, str]], seed: int, cfg: PickAreaConfig,
+               grow_steps: int = 3) -> tuple[list[LayoutItem], PickAreaConfig]:
+    """A scatter of ``needed`` and as many of ``cfg.spares`` spares as fit; when not even the needed bricks fit, the
+    area grows 3 cm towards the workspace camera's side (away from the baseplate) up to ``grow_steps`` times.
+    Returns the layout and the area it lies in (whose bounds the calibration then reports)."""
+    area = cfg
+    for step in range(grow_steps + 1):
+        for spares in range(cfg.spares, -1, -1):
+            try:
+                items = draw_layout(needed, seed, replace(area, spares=spares), restarts=40 if spares == 0 else 8)
+                return items, area
+            except LayoutError:
+                pass
+        (cx, cy), (sx, sy) = area.centre_m, area.size_m
+        area = replace(area, centre_m=(cx, cy - 0.015), size_m=(sx, sy + 0.03))
+    raise LayoutError(f"pick area: the {len(needed)} bricks of the plan do not fit even in {area.size_m[0]:.2f} x "
+                      f"{area.size_m[1]:.2f} m (seed {seed})")
 
 
 def setup_pick_area(world, items: Iterable[LayoutItem], cfg: PickAreaConfig | None = None, seed: int = 0,

@@ -106,3 +106,15 @@ def test_the_area_in_a_world_lies_flat_where_drawn_and_has_its_camera(world):
     f = world.render("pick")
     assert f.rgb.shape == (128, 128, 3)
     assert world.sensing.pick_camera != area.nominal_camera  # jittered per trial
+
+
+def test_a_design_too_large_for_the_area_gets_fewer_spares_then_more_room():
+    from brickcraft.sim.pick_area import fit_layout
+
+    many = [("duplo_2x4", "red")] * 11
+    items, area = fit_layout(many, 0, PickAreaConfig(spares=3))
+    assert len(items) >= 11
+    x0, x1, y0, y1 = area.bounds_m()
+    assert all(x0 <= c[0] <= x1 and y0 <= c[1] <= y1 for it in items for c in it.corners_m())
+    with pytest.raises(LayoutError, match="do not fit even"):
+        fit_layout([("duplo_2x4", "red")] * 60, 0, PickAreaConfig(), grow_steps=1)
