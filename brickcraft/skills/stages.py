@@ -210,3 +210,15 @@ class ServoPolicyStage(_ControlStage):
     outputs = {"policy": ServoPolicy}
     Config = ServoConfig
     policy_class = ServoPolicy
+
+
+from brickcraft.skills.wrist_servo import WristServoConfig, WristServoPolicy  # noqa: E402
+
+
+@register("policy.servo_wrist")
+class WristServoPolicyStage(_ControlStage):
+    """The servo refined by a close look of the wrist camera (issue 15 control; not learned, not privileged)."""
+
+    outputs = {"policy": WristServoPolicy}
+    Config = WristServoConfig
+    policy_class = WristServoPolicy
