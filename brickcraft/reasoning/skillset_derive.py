@@ -131,6 +131,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--per-tier", type=int, default=50, help="designs per tier in the corpus (default 50)")
     ap.add_argument("--seed", type=int, default=1, help="corpus seed (keep it apart from the evaluation set's 2026)")
     ap.add_argument("--target", type=float, default=0.99, help="coverage to reach (default 0.99)")
+    ap.add_argument("--max-size", type=int, default=400, help="stop growing the set at this many taus (default 400)")
     ap.add_argument("--out", default=None, help="write the set as a reasoning option YAML here")
     args = ap.parse_args(argv)
     if args.per_tier < 1 or not 0 < args.target <= 1:
@@ -138,7 +139,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     from brickcraft.bricks.tau import PAPER_TAUS
 
-    d = derive(corpus(args.per_tier, args.seed), args.target, start=PAPER_TAUS)
+    d = derive(corpus(args.per_tier, args.seed), args.target, start=PAPER_TAUS, max_size=args.max_size)
     print(f"corpus {d.corpus} designs, {d.buildable} buildable (reach set); {len(d.ranked)} distinct taus; "
           f"T_general: {d.k} taus; {d.seconds:.1f} s")
     shown = [(n, c) for k, (n, c) in enumerate(d.curve) if k % 10 == 0 or k == len(d.curve) - 1]
