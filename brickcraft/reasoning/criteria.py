@@ -185,12 +185,14 @@ def observable_in(structure: Structure, brick_id: str, config: PlannerConfig | N
     return visible_fraction(boxes, i, np.arange(len(structure)), eye, config.ray_grid)
 
 
-def operable_in(structure: Structure, brick_id: str, config: PlannerConfig | None = None) -> list[str]:
-    """Ids of the bricks that block the grasp / vertical removal of ``brick_id`` (empty: operable)."""
+def operable_in(structure: Structure, brick_id: str, config: PlannerConfig | None = None,
+                axis: str | None = None) -> list[str]:
+    """Ids of the bricks that block the grasp / vertical removal of ``brick_id`` with the fingers closing along
+    ``axis`` (default ``config.grasp_axis``; a plan step's ``grasp_axis``) — empty: operable."""
     config = config or PlannerConfig()
     boxes = brick_boxes_m(structure)
     i = int(_idx(structure, [brick_id])[0])
-    return [structure.bricks[k].id for k in operability_blockers(boxes, i, np.arange(len(structure)), config)]
+    return [structure.bricks[k].id for k in operability_blockers(boxes, i, np.arange(len(structure)), config, axis)]
 
 
 def references_in(structure: Structure, brick_id: str, skills: SkillSet) -> list[str]:

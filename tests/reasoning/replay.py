@@ -28,7 +28,7 @@ def replay_problems(plan, config: PlannerConfig) -> list[str]:
             continue
         if s.tau != Tau.between(s.ref, s.tgt) or not skills.allows(s.ref, s.tgt):
             out.append(f"step {s.step_id}: tau {s.tau} not in T")
-        if operable_in(s.after, s.tgt.id, config):
+        if operable_in(s.after, s.tgt.id, config, s.grasp_axis):  # the axis the plan chose for the step
             out.append(f"step {s.step_id}: not operable")
         # the camera is placed for the finished structure (or the baseplate), as in the planner
         vt = observable_in(s.after, s.tgt.id, config, camera_structure=full)
