@@ -223,6 +223,20 @@ def _block_list(doc: dict[str, Any], key: str, source: str) -> list[Any]:
     return blocks
 
 
+def _read_blocks(doc: dict, key: str, source: str, read, problems: list[str]) -> list[dict[str, Any]]:
+    """Each block of ``doc[key]`` through ``read(block, index, problems)`` (None: a problem was noted), stopping
+    once there are too many problems to list."""
+    out: list[dict[str, Any]] = []
+    for i, block in enumerate(_block_list(doc, key, source)):
+        item = read(block, i, problems)
+        if item is not None:
+            out.append(item)
+        if len(problems) > _MAX_PROBLEMS:
+            problems.append("too many problems; stopped reading")
+            break
+    return out
+
+
 def parse_workbench(doc: Any, source: str = "<workbench>", name: str = "structure") -> WorkbenchTask:
     """Import an already loaded WorkBenchMark task document.
 
@@ -248,24 +262,10 @@ def parse_workbench(doc: Any, source: str = "<workbench>", name: str = "structur
     if not isinstance(doc_name, str):
         raise DesignError(source, [f"name must be a string, got a {type(doc_name).__name__}"])
     problems: list[str] = []
-    raw: list[dict[str, Any]] = []
-    for i, block in enumerate(_block_list(doc, "blocks", source)):
-        rec = _placed(block, i, problems)
-        if rec is not None:
-            raw.append(rec)
-        if len(problems) > _MAX_PROBLEMS:
-            problems.append("too many problems; stopped reading")
-            break
+    raw = _read_blocks(doc, "blocks", source, _placed, problems)
     initial: list[dict[str, Any]] | None = None
     if "initial_blocks" in doc and len(problems) <= _MAX_PROBLEMS:
-        initial = []
-        for i, block in enumerate(_block_list(doc, "initial_blocks", source)):
-            item = _initial(block, i, problems)
-            if item is not None:
-                initial.append(item)
-            if len(problems) > _MAX_PROBLEMS:
-                problems.append("too many problems; stopped reading")
-                break
+        initial = _read_blocks(doc, "initial_blocks", source, _initial, problems)
     if not raw and not problems:
         problems.append("blocks is empty: the task has no bricks")
     if problems:
