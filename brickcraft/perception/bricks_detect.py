@@ -10,9 +10,10 @@ calibration, or the hand-eye calibration at the proprioceptive pose):
 2. pixels more than ``min_height_m`` above that plane are brick pixels; their 8-connected components are the
    candidates (:func:`detect_bricks`);
 3. per component, the top band (points within ``band_m`` of its top) gives the footprint (a minimum-area
-   rectangle of its world x/y points, grown by half a pixel on each side), the centre, the yaw (the rectangle's long axis; the rectangle's centre is the position: the band's mean leans towards the
-   camera, where perspective samples the face more densely; modulo 90 deg for a square footprint, 180 deg otherwise), the type (the nearest
-   Duplo footprint, if within ``size_tol_m``) and whether it stands upright (top at one brick height);
+   rectangle of its world x/y points, grown by half a pixel on each side), the centre (the rectangle's: the band's
+   mean leans towards the camera, where perspective samples the face more densely), the yaw (the rectangle's long
+   axis, modulo 90 deg for a square footprint, 180 deg otherwise), the type (the nearest Duplo footprint, if within
+   ``size_tol_m``) and whether it stands upright (top at one brick height);
 4. the colour: every horizontal face is lit alike, so the table's median RGB in the same view over its known
    colour gives the shading; the palette colour whose shaded (and, like the camera, saturated) rendering is
    nearest the band's median RGB wins.
@@ -223,7 +224,8 @@ def detect_bricks(rgb_img: np.ndarray, depth_m: np.ndarray, camera: CameraModel,
         albedo = np.clip(observed * gain, 0.0, 1.5)
         x, y, bw, bh = stats[lab, :4]
         truncated = bool(x == 0 or y == 0 or x + bw >= mask.shape[1] or y + bh >= mask.shape[0])
-        bricks.append(BrickDetection(btype, classify_color(observed, 1.0 / gain, pal), np.array([centre[0], centre[1], z]), yaw,
+        color = classify_color(observed, 1.0 / gain, pal)
+        bricks.append(BrickDetection(btype, color, np.array([centre[0], centre[1], z]), yaw,
                                      (long_m, short_m), top, upright, int(comp.sum()), comp,
                                      pts[comp][:, :2].copy(), tuple(float(v) for v in albedo), truncated))
     return Detections(bricks, table_rgb, plane, time.perf_counter() - t0, height, pts)

@@ -237,8 +237,9 @@ def main(argv: list[str] | None = None) -> int:
             plan = plan_assembly(structure, config)
         except PlanningError as exc:
             times.append(time.perf_counter() - t0)
-            print(f"no plan: {exc}" if not (batch and args.quiet) else
-                  f"{structure.name}: no plan: {str(exc).splitlines()[1].strip() if len(str(exc).splitlines()) > 1 else exc}")
+            lines = str(exc).splitlines()
+            first = lines[1].strip() if len(lines) > 1 else str(exc)
+            print(f"no plan: {exc}" if not (batch and args.quiet) else f"{structure.name}: no plan: {first}")
             continue
         dt = time.perf_counter() - t0
         times.append(dt)

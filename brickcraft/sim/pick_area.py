@@ -249,9 +249,10 @@ def _scatter(want: list[tuple[str, str]], rng: np.random.Generator, cfg: PickAre
             if cs[:, 0].min() < x0 + m or cs[:, 0].max() > x1 - m or cs[:, 1].min() < y0 + m or \
                     cs[:, 1].max() > y1 - m:
                 continue
+            near = [x for x in placed + [item] if math.hypot(x.x_m - x_new, x.y_m - y_new) < 0.12]
             if all(_apart(item, o, cfg.min_gap_m) for o in placed) and \
-                    all(graspable(x, [o for o in placed + [item] if o is not x], cfg.grasp_clearance_m, cfg.grasp_grow_m)
-                        for x in placed + [item] if math.hypot(x.x_m - x_new, x.y_m - y_new) < 0.12):
+                    all(graspable(x, [o for o in placed + [item] if o is not x], cfg.grasp_clearance_m,
+                                  cfg.grasp_grow_m) for x in near):
                 placed.append(item)
                 break
         else:

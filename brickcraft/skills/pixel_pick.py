@@ -172,8 +172,9 @@ def choose_grasp(target: BrickDetection, obstacles_xy: np.ndarray, cfg: PixelPic
         hits = _inside(np.asarray(obstacles_xy).reshape(-1, 2), target.pos_m[:2], y, opening, cfg.margin_m)
         (free if hits == 0 else blocked).append((y, hits))
     if not free:
+        hits = ", ".join(f"{math.degrees(y):.0f} deg: {h} points" for y, h in blocked)
         return None, (f"no collision-free grasp of the {target.describe()}: a neighbour stands in the fingers' way "
-                      f"at every closing axis ({', '.join(f'{math.degrees(y):.0f} deg: {h} points' for y, h in blocked)})")
+                      f"at every closing axis ({hits})")
     y = min(free, key=lambda yh: abs((yh[0] - prefer_yaw + math.pi / 2) % math.pi - math.pi / 2))[0]
     point = np.array([target.pos_m[0], target.pos_m[1], target.pos_m[2] + cfg.grasp_z_offset_m])
     return Grasp(float(y), float(opening), point), ""
@@ -272,7 +273,8 @@ class PixelPick:
         fallen = [b for b in same if not b.upright and b.type is None]
         far = [b for b in same if b.upright and b.type == btype and not self._reachable(b)]
         if far:
-            out.failure, out.reason = "grasp", f"the {want} in the pick area is out of the arm's reach ({far[0].describe()})"
+            out.failure = "grasp"
+            out.reason = f"the {want} in the pick area is out of the arm's reach ({far[0].describe()})"
         elif fallen:
             out.failure, out.reason = "grasp", (f"no upright {want} in the pick area: a {fallen[0].color} brick there "
                                                 f"has fallen over ({fallen[0].describe()})")
