@@ -8,8 +8,9 @@ pose is known exactly from proprioception and the hand-eye offset. This control:
 2. carries the brick to a *look pose*: the hand camera straight above the coarse reference, the held brick beside
    it (out of the camera's way), clear of the structure's designed top;
 3. finds the reference's top face in the 2x wrist view (:func:`reference_top_centre`; when other bricks cover
-   it, the top face of the nearest uncovered brick of the structure and its designed offset, :func:`exposed_anchors`): pixels at the reference's
-   designed top height (the plan's layer), within 45 mm of the coarse estimate, of the reference's colour (every
+   it, the nearest uncovered face of the structure, or a row of one colour, with its designed offset:
+   :func:`exposed_anchors`): pixels at the face's designed top height (the plan's layers), near the coarse
+   estimate, of its colour (every
    horizontal face is lit alike: the baseplate's known colour gives the shading); of their components, the one
    whose minimum-area rectangle has the reference's footprint and lies nearest the coarse estimate;
 4. re-plans the expert's waypoint shape to ``reference + tau`` (snapped to the stud grid of the fixed baseplate).
@@ -88,18 +89,54 @@ def _centre_m(b) -> np.ndarray:
     return (np.array([b.pos[0], b.pos[1]]) + np.array([dx, dy]) / 2.0) * b.type.pitch_m
 
 
-def exposed_anchors(before, ref) -> list[tuple]:
-    """The bricks of the structure whose top face nothing covers, each with its designed x/y offset (m) from the
-    reference's centre: the reference first when exposed, then the nearest. A reference under other bricks (the
-    bottom of a tower, beside which the target goes) is found through a brick whose top is in view."""
+@dataclass(frozen=True)
+class Anchor:
+    """What the close look searches for: an uncovered face of the structure (one brick, or a row of touching
+    bricks of one colour and layer, whose top faces merge in the image), its colour, body-top height (m), size
+    (long, short side, m) and its centre's designed x/y offset from the reference's centre (m)."""
+
+    ids: tuple[str, ...]
+    color: str
+    top_z_m: float
+    size_m: tuple[float, float]
+    offset_m: np.ndarray
+
+
+def exposed_anchors(before, ref, plate_z_m: float = 0.0, limit: int = 4) -> list[Anchor]:
+    """The structure's uncovered top faces as the close look sees them, nearest the reference first (the
+    reference's own first when uncovered). Touching uncovered bricks of one colour and layer are one anchor: their
+    faces merge into one blob (a row of yellow bricks), found by its designed outline; groups that are not a
+    rectangle are left out. A reference under other bricks (the bottom of a tower) is found through a face that
+    is in view, with its designed offset."""
+    from brickcraft.bricks.geometry import side_contact
+
     def covered(b) -> bool:
         cells = {(x, y) for (x, y, z) in b.cells}
         return any(o.pos[2] == b.pos[2] + 1 and cells & {(x, y) for (x, y, z) in o.cells} for o in before)
 
+    free = [b for b in before if not covered(b)]
+    groups: list[list] = []
+    for b in free:  # touching, uncovered, one colour, one layer: one blob in the image
+        joined = [g for g in groups if any(o.color == b.color and o.pos[2] == b.pos[2] and side_contact(o, b)
+                                           for o in g)]
+        merged = [b] + [o for g in joined for o in g]
+        groups = [g for g in groups if g not in joined] + [merged]
     c0 = _centre_m(ref)
-    out = [(b, _centre_m(b) - c0) for b in before if not covered(b)]
-    out.sort(key=lambda bo: (bo[0].id != ref.id, float(np.hypot(*bo[1]))))
-    return out[:4]
+    out = []
+    for g in groups:
+        x0 = min(o.pos[0] for o in g)
+        y0 = min(o.pos[1] for o in g)
+        x1 = max(o.pos[0] + o.footprint[0] for o in g)
+        y1 = max(o.pos[1] + o.footprint[1] for o in g)
+        if (x1 - x0) * (y1 - y0) != sum(o.footprint[0] * o.footprint[1] for o in g):
+            continue  # not a rectangle: its blob has no outline to match
+        p = g[0].type.pitch_m
+        centre = np.array([(x0 + x1) / 2.0, (y0 + y1) / 2.0]) * p
+        sides = ((x1 - x0) * p, (y1 - y0) * p)
+        out.append(Anchor(tuple(sorted(o.id for o in g)), g[0].color, designed_body_top_z_m(g[0], plate_z_m),
+                          (max(sides), min(sides)), centre - c0))
+    out.sort(key=lambda a: (ref.id not in a.ids, float(np.hypot(*a.offset_m))))
+    return out[:limit]
 
 
 @dataclass
@@ -163,14 +200,11 @@ class WristServoPolicy(ServoPolicy):
                                  calib.wrist_fov_deg, f.rgb.shape[1])
         plate_z = float(calib.plate_origin_m[2])
         ref_xy = None
-        for anchor, offset in exposed_anchors(step.before, step.ref):
-            at = anchor.type
-            size = (at.length * at.pitch_m, at.width * at.pitch_m)
-            found = reference_top_centre(f.rgb, f.depth_m, cam, self._coarse_ref_xy + offset,
-                                         designed_body_top_z_m(anchor, plate_z), anchor.color, plate_z, size,
-                                         self.cfg.radius_m)
+        for a in exposed_anchors(step.before, step.ref, plate_z):
+            found = reference_top_centre(f.rgb, f.depth_m, cam, self._coarse_ref_xy + a.offset_m, a.top_z_m,
+                                         a.color, plate_z, a.size_m, self.cfg.radius_m + max(a.size_m) / 2)
             if found is not None:
-                ref_xy = found - offset
+                ref_xy = found - a.offset_m
                 break
         target = np.asarray(self.target_pos_m, dtype=float).copy()
         if ref_xy is not None:
