@@ -123,6 +123,14 @@ def target_type(tau: Any, ref_brick_type: BrickType) -> BrickType:
     return get_brick_type(f"{ref_brick_type.family}_{tau.tgt_shape}")
 
 
+def tau_offset_xy_m(tau: Any, ref_t: BrickType, ref_rot: int, tgt_t: BrickType) -> np.ndarray:
+    """float[2]: the target's footprint centre minus the reference's, in metres (tau's offsets between min corners,
+    the two footprints at their rots)."""
+    rdx, rdy = ref_t.footprint(ref_rot)
+    tdx, tdy = tgt_t.footprint((ref_rot + int(tau.dtheta)) % 4)
+    return (np.array([tau.dx, tau.dy]) + (np.array([tdx, tdy]) - np.array([rdx, rdy])) / 2.0) * ref_t.pitch_m
+
+
 def target_from_pixels(mask_ref: np.ndarray, depth_m: np.ndarray, calib: Calibration | CameraModel, tau: Any,
                        ref_brick_type: BrickType, ref_rot: int = 0, tgt_brick_type: BrickType | None = None,
                        ref_top_z_m: float | None = None, method: str = "face",
@@ -160,9 +168,7 @@ def target_from_pixels(mask_ref: np.ndarray, depth_m: np.ndarray, calib: Calibra
         top = box_centre_m(pts, (rdx * ref_t.pitch_m, rdy * ref_t.pitch_m), float(top[2]))
     tgt_rot = (ref_rot + int(tau.dtheta)) % 4
     tdx, tdy = tgt_t.footprint(tgt_rot)
-    p = ref_t.pitch_m
-    corner_xy = top[:2] - np.array([rdx, rdy]) * p / 2.0
-    centre_xy = corner_xy + (np.array([tau.dx, tau.dy]) + np.array([tdx, tdy]) / 2.0) * p
+    centre_xy = top[:2] + tau_offset_xy_m(tau, ref_t, ref_rot, tgt_t)
     if snap:
         if not isinstance(calib, Calibration):
             raise ValueError("servo: snap=True needs a Calibration (the baseplate's pose)")

@@ -33,7 +33,8 @@ from brickcraft.sim.camera import CameraModel, wrist_camera_model
 from brickcraft.sim.geometry import STUD_HEIGHT_M
 from brickcraft.sim.interface import Action, Observation, StepContext
 from brickcraft.sim.trajectory import Waypoint, sample_min_jerk
-from brickcraft.skills.servo import ServoConfig, ServoPolicy, designed_body_top_z_m, snap_to_grid_xy_m
+from brickcraft.skills.servo import (ServoConfig, ServoPolicy, designed_body_top_z_m, snap_to_grid_xy_m,
+                                     tau_offset_xy_m)
 
 #: the baseplate's known colour (fixed calibration), the shading reference of the close look
 PLATE_RGB = (0.2, 0.55, 0.25)
@@ -185,12 +186,7 @@ class WristServoPolicy(ServoPolicy):
     def _ref_xy_from_target(self, target_m: np.ndarray) -> np.ndarray:
         """The reference's top-face centre x/y implied by a target centre (tau inverted)."""
         step = self._ctx.step
-        ref_t, tgt_t = step.ref.type, step.tgt.type
-        rdx, rdy = ref_t.footprint(step.ref.rot)
-        tdx, tdy = tgt_t.footprint((step.ref.rot + int(step.tau.dtheta)) % 4)
-        p = ref_t.pitch_m
-        corner = np.asarray(target_m[:2]) - (np.array([step.tau.dx, step.tau.dy]) + np.array([tdx, tdy]) / 2.0) * p
-        return corner + np.array([rdx, rdy]) * p / 2.0
+        return np.asarray(target_m[:2]) - tau_offset_xy_m(step.tau, step.ref.type, step.ref.rot, step.tgt.type)
 
     def _refine(self, obs: Observation) -> None:
         ctx = self._ctx
@@ -208,14 +204,10 @@ class WristServoPolicy(ServoPolicy):
                 break
         target = np.asarray(self.target_pos_m, dtype=float).copy()
         if ref_xy is not None:
-            ref_t, tgt_t = step.ref.type, step.tgt.type
-            rdx, rdy = ref_t.footprint(step.ref.rot)
-            tgt_rot = (step.ref.rot + int(step.tau.dtheta)) % 4
-            tdx, tdy = tgt_t.footprint(tgt_rot)
-            p = ref_t.pitch_m
-            corner = ref_xy - np.array([rdx, rdy]) * p / 2.0
-            xy = corner + (np.array([step.tau.dx, step.tau.dy]) + np.array([tdx, tdy]) / 2.0) * p
+            tgt_t = step.tgt.type
+            xy = ref_xy + tau_offset_xy_m(step.tau, step.ref.type, step.ref.rot, tgt_t)
             if self.cfg.snap:
+                tdx, tdy = tgt_t.footprint((step.ref.rot + int(step.tau.dtheta)) % 4)
                 xy = snap_to_grid_xy_m(xy, (tdx, tdy), calib.plate_origin_m, tgt_t.pitch_m)
             target[:2] = xy
             self.refined = True

@@ -9,7 +9,7 @@ import pytest
 
 from brickcraft.bricks.model import Brick
 from brickcraft.bricks.library import get_brick_type
-from brickcraft.perception.bricks_detect import TABLE_RGB, backproject_image, classify_color, detect_bricks, palette
+from brickcraft.perception.bricks_detect import backproject_image, classify_color, detect_bricks, palette
 from brickcraft.sim.geometry import quat_yaw_rad
 from brickcraft.sim.pick_area import PickAreaConfig, draw_layout, setup_pick_area
 
@@ -77,4 +77,3 @@ def test_a_saturated_white_brick_stays_white():
     observed = np.clip(np.asarray(pal["white"]) * shade, 0, 1)
     assert classify_color(observed, shade, pal) == "white"
     assert classify_color(np.asarray(pal["light_grey"]) * 0.8, np.full(3, 0.8), pal) == "light_grey"
-    assert len(TABLE_RGB) == 3
