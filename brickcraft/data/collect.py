@@ -103,6 +103,7 @@ def record_demo(job: DemoJob, store: EpisodeStore | None = None) -> dict:
     t0 = time.perf_counter()
     rec = EpisodeRecorder()
     r = run_job(trial, RecordingPolicy(ScriptedExpert(trial.scripted, job.seed), rec, masks=s.masks, zoom=s.zoom,
+                                       zoom_source=s.zoom_source,
                                        seed=job.seed))
     wall = time.perf_counter() - t0
     if len(rec) == 0:

@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from brickcraft.data.store import EpisodeStore
-from brickcraft.skills.zoom import DEFAULT_SIZE, mask_centroid_px, noisy_centre, zoom_crop
+from brickcraft.skills.zoom import DEFAULT_SIZE, mask_centroid_px, noisy_centre, wrist_zoom, zoom_crop
 
 _OBJ_MASK = (1 << 24) - 1
 
@@ -107,17 +107,20 @@ class RecordingPolicy:
             centred on the reference (:mod:`brickcraft.skills.zoom`): here the ground-truth reference mask's
             centroid in the first frame plus N(0, ``zoom_noise_px``); 0 = no zoom view.
         seed: seeds that centring noise.
+        zoom_source: ``wrist``: ``zoom_rgb`` is the fixed window of the 2x hand camera instead
+            (:func:`~brickcraft.skills.zoom.wrist_zoom`; no centring).
     """
 
     def __init__(self, policy: Any, recorder: EpisodeRecorder, masks: bool = True, zoom: int = 0,
-                 seed: int = 0, zoom_noise_px: float = 1.0) -> None:
+                 seed: int = 0, zoom_noise_px: float = 1.0, zoom_source: str = "workspace") -> None:
         self.policy = policy
         self.recorder = recorder
         self.masks = masks
         self.zoom = int(zoom)
         self.zoom_noise_px = float(zoom_noise_px)
         self.rng = np.random.default_rng(seed)
-        hi = ("workspace_hi",) if self.zoom else ()
+        self.zoom_source = zoom_source
+        hi = (("wrist_hi",) if zoom_source == "wrist" else ("workspace_hi",)) if self.zoom else ()
         self.views = tuple(dict.fromkeys((*recorder.views, *getattr(policy, "views", ()), *hi)))
         self._ids: dict[str, list] = {}
         self._centre: np.ndarray | None = None
@@ -145,7 +148,7 @@ class RecordingPolicy:
                      "mask_grip": [world.robot.body],
                      "mask_tgt": [b.get(step.tgt.id)]}
         self._centre = None
-        if self.zoom:
+        if self.zoom and self.zoom_source == "workspace":
             frame = obs.frames[self.recorder.views[0]]
             ref = body_mask(frame.seg, self._ids["mask_ref"])
             c = mask_centroid_px(ref)
@@ -163,7 +166,9 @@ class RecordingPolicy:
         # a DART expert executes a perturbed action but labels the planned one: record the label
         label = getattr(self.policy, "label", None)
         extra = None
-        if self.zoom:
+        if self.zoom and self.zoom_source == "wrist":
+            extra = {"zoom_rgb": wrist_zoom(obs.frames["wrist_hi"].rgb, obs.frames["wrist"].rgb.shape[0])}
+        elif self.zoom:
             extra = {"zoom_rgb": zoom_crop(obs.frames["workspace_hi"].rgb, self._centre, self.zoom, DEFAULT_SIZE)}
         self.recorder.add(obs.frames, obs.proprio, label if label is not None else action, masks, extra)
         return action

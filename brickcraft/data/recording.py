@@ -25,9 +25,14 @@ class DemoSettings:
             the recorded action is the unperturbed one).
         zoom: also record ``zoom_rgb``, the reference-centred crop of the workspace camera rendered at ``zoom`` x
             its resolution (:mod:`brickcraft.skills.zoom`); 0 = none (stores recorded before this field).
+        zoom_source: ``workspace``: ``zoom_rgb`` is the reference-centred crop of the workspace camera; ``wrist``:
+            the fixed window of the 2x hand camera (:func:`brickcraft.skills.zoom.wrist_zoom`), recorded when
+            ``zoom`` > 0.
         start: where the held brick starts (``brickcraft.execution.trial.STARTS``): ``held`` above the target
             (the old protocol; the default of stores recorded before this field) or ``staging``, a staging pose
-            drawn from the trial seed independently of the target (issue #15).
+            drawn from the trial seed independently of the target (issue #15), or ``hover``: above the target
+            within the coarse estimate's error (demonstrations of the fine phase behind the coarse approach,
+            :mod:`brickcraft.skills.approach`; a privileged demonstrator setup).
     """
 
     image_size: int = 96
@@ -41,10 +46,13 @@ class DemoSettings:
     dart_xy_mm: float = 0.0
     start: str = "held"
     zoom: int = 0
+    zoom_source: str = "workspace"
 
     def __post_init__(self) -> None:
-        if self.start not in ("held", "staging"):
-            raise ValueError(f"demonstrations: start must be 'held' or 'staging', got {self.start!r}")
+        if self.zoom_source not in ("workspace", "wrist"):
+            raise ValueError(f"demonstrations: zoom_source must be 'workspace' or 'wrist', got {self.zoom_source!r}")
+        if self.start not in ("held", "staging", "hover"):
+            raise ValueError(f"demonstrations: start must be 'held', 'staging' or 'hover', got {self.start!r}")
 
 
 #: The demonstrating policy, recorded with the settings (the scripted expert is the only one collection runs).

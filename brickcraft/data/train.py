@@ -99,11 +99,19 @@ def load_dataset(store: Any, s: TrainSettings, variant: str, zoom: bool = False)
     skills = list(s.skills) or None
     s.overlay = s.overlay.removeprefix("overlay.")  # a style name or the overlay group's stage name
     if variant == "gi_dp":
-        return store.as_training_dataset(skills, s.split, workspace="raw", goal=s.goal, per_skill=s.per_skill)
+        return store.as_training_dataset(skills, s.split, workspace="raw", goal=s.goal, per_skill=s.per_skill,
+                                         zoom=zoom)
     if s.overlay not in ("dim", "bbox"):
         raise ValueError(f"train: overlay must be 'dim' or 'bbox', got {s.overlay!r}")
     return store.as_training_dataset(skills, s.split, workspace=f"manual_{s.overlay}", per_skill=s.per_skill,
                                      zoom=zoom)
+
+
+def _recorded_start(store: Any) -> str:
+    """Where the store's demonstrations started (``held`` | ``staging`` | ``hover``; ``""`` when unrecorded): a
+    ``hover`` checkpoint runs behind the coarse approach (``LearnedConfig.approach``)."""
+    rec = store.recorded_settings() if callable(getattr(store, "recorded_settings", None)) else None
+    return str((rec or {}).get("start", ""))
 
 
 def train_from_store(store: Any, s: TrainSettings, out_dir: str | Path, seed: int = 0,
@@ -129,6 +137,12 @@ def train_from_store(store: Any, s: TrainSettings, out_dir: str | Path, seed: in
     out = Path(out_dir)
     cfg = expected_policy_config(s.preset, s.policy)
     cfg.seed = int(seed)
+    if cfg.use_zoom:  # the one zoom_rgb key holds either crop: the store must hold the one the policy reads
+        rec = store.recorded_settings() if callable(getattr(store, "recorded_settings", None)) else None
+        held = str((rec or {}).get("zoom_source", "workspace"))
+        if held != cfg.zoom_source:
+            raise ValueError(f"train: the policy reads the {cfg.zoom_source} zoom but {getattr(store, 'root', store)} "
+                             f"recorded the {held} one (collect with collect.zoom_source={cfg.zoom_source})")
     dataset = load_dataset(store, s, cfg.variant, zoom=bool(cfg.use_zoom))
     tc = TrainConfig(steps=s.steps, batch_size=s.batch_size, lr=s.lr, warmup_steps=s.warmup_steps,
                      grad_clip=s.grad_clip, seed=int(seed), checkpoint_every=s.checkpoint_every,
@@ -141,7 +155,7 @@ def train_from_store(store: Any, s: TrainSettings, out_dir: str | Path, seed: in
             "preset": s.preset, "overlay": s.overlay if cfg.variant == "brickcraft" else "",
             "goal": s.goal if cfg.variant == "gi_dp" else "", "store": str(getattr(store, "root", store)),
             "skills": list(s.skills), "per_skill": int(s.per_skill), "split": s.split,
-            "num_episodes": len(dataset)}
+            "num_episodes": len(dataset), "start": _recorded_start(store)}
     _patch_extra(policy, info)
     hook = None
     if s.rollouts > 0:

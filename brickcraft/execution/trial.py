@@ -13,6 +13,11 @@ Two starts (``start``, the ``sim.skill_cases`` key of the same name):
   privileged handle. No handover carry runs after it (``run_step(handover=False)``), whatever the policy asks.
   The start-to-target x/y distance is recorded in the result (a record for the metrics, never an input); it is
   computed from the designed pose and the placement offset outside the policy's reach.
+* ``hover`` (demonstrations of a skill behind the coarse approach, :mod:`brickcraft.skills.approach`):
+  :func:`hover_start` puts the brick at the hover pose above the target's designed x/y plus a uniform error of up
+  to ``HOVER_NOISE_M`` (x, y; the coarse pixel estimate's spread), the yaw drawn as for the staging start. It
+  reads the designed pose and the placement offset: a PRIVILEGED setup (``privileged: 1``), for the demonstrator
+  only; an evaluated skill starts at ``staging`` and makes its own hover from pixels.
 
 No perception pipeline runs in a trial's loop, so for a policy that reads the situated manual (``policy.perception``:
 option dicts of its perception phases) the trial runs one with those settings, grounding and tracking only.
@@ -38,7 +43,7 @@ from brickcraft.skills.pick import PickConfig, grasp_yaw
 class SkillTrialResult:
     """One single-step trial (``privileged``: 1 when a privileged part ran; the held start always is one).
 
-    ``start``: ``held`` or ``staging``; ``start_to_target_xy_m``: the staging start's x/y distance to the target's
+    ``start``: ``held``, ``staging`` or ``hover``; ``start_to_target_xy_m``: the staging or hover start's x/y distance to the target's
     designed pose (m; None for the held start).
     """
 
@@ -54,7 +59,11 @@ class SkillTrialResult:
     start_to_target_xy_m: float | None = None
 
 
-STARTS = ("held", "staging")
+STARTS = ("held", "staging", "hover")
+
+#: the hover start's x/y error bounds (m): the coarse pixel estimate's errors, measured on 24 staging trials of
+#: the seen cases, are 11 / 3 mm median, 20 / 8 mm p90 and 34 / 13 mm at most along world x / y (camera jitter)
+HOVER_NOISE_M = (0.035, 0.015)
 
 
 def hold_in_hand(priv: Privileged, brick, height_m: float = 0.06) -> None:
@@ -89,6 +98,28 @@ def staging_start(world, step, seed: int, cfg: StagingConfig | None = None) -> S
     return pose
 
 
+def hover_start(priv: Privileged, step, seed: int, noise_m: tuple[float, float] = HOVER_NOISE_M,
+                clearance_m: float | None = None) -> StagingPose:
+    """PRIVILEGED setup: ``step.tgt`` grasped at a hover above its designed x/y plus a uniform error (demonstrations
+    of the fine phase behind the coarse approach; :func:`brickcraft.skills.approach.hover_pose_m`)."""
+    from brickcraft.skills.approach import CoarseApproachConfig, hover_pose_m
+
+    world = priv.world
+    calib = calibration(world)
+    yaw = draw_staging_pose(step, calib, seed).yaw_rad
+    centre, _ = brick_pose_m(step.tgt, priv.offset)
+    bound = np.asarray(noise_m, dtype=float)
+    err = np.random.default_rng([int(seed), 7]).uniform(-bound, bound)
+    clear = CoarseApproachConfig().clearance_m if clearance_m is None else float(clearance_m)
+    pos = hover_pose_m(np.asarray(centre[:2]) + err, step, float(calib.plate_origin_m[2]), clear)
+    world.teleport_ee(pos, yaw, gripper=1.0)
+    grasp_z = PickConfig().grasp_z_offset_m
+    world.add_brick(step.tgt, locked=False, pos_m=pos - np.array([0, 0, grasp_z]),
+                    quat_xyzw=world.p.getQuaternionFromEuler([0, 0, yaw]))
+    world.attach(step.tgt.id)
+    return StagingPose(pos, yaw)
+
+
 def trial_perception(policy: Any) -> Any:
     """The grounding-and-tracking pipeline a trial runs for ``policy`` (None when it reads no situated manual)."""
     spec = getattr(policy, "perception", None)
@@ -115,6 +146,9 @@ def run_skill_trial(world, step, policy, cfg: ExecConfig | None = None, seed: in
     dist = None
     if start == "held":
         hold_in_hand(log.handle("execution.hold_in_hand"), step.tgt)
+    elif start == "hover":
+        pose = hover_start(log.handle("execution.hover_start"), step, seed)
+        dist = start_to_target_xy_m(pose, brick_pose_m(step.tgt, world.offset)[0])
     else:
         pose = staging_start(world, step, seed)
         # the record: the target's designed world pose (placement offset from the world, outside the policy)

@@ -36,11 +36,12 @@ from brickcraft.perception.types import PerceptionError
 from brickcraft.paths import resolve_repo_path
 from brickcraft.sim.interface import Action, Observation, StepContext
 from brickcraft.skills.ablations import Ablations, check_ablations
+from brickcraft.skills.approach import APPROACHES, CoarseApproachConfig, with_approach
 from brickcraft.skills.controller.policy import ControlledPolicy
 from brickcraft.skills.controller import (RuleContext, RulesConfig, SignalsConfig, build_controller, checked_value,
                                           coerce_nested)
 from brickcraft.skills.proprio import ProprioView
-from brickcraft.skills.zoom import DEFAULT_SIZE, mask_centroid_px, zoom_crop
+from brickcraft.skills.zoom import DEFAULT_SIZE, mask_centroid_px, wrist_zoom, zoom_crop
 
 
 #: what the execution layer does with a picked brick before this skill (LearnedConfig.handover)
@@ -108,6 +109,11 @@ class LearnedConfig:
             (:class:`~brickcraft.skills.controller.RulesConfig`; docs/learned.md lists them).
         ablations: input ablations applied before the network reads its inputs (``wrong_tau``,
             ``blank_manual``: :mod:`brickcraft.skills.ablations`); empty for the method itself.
+        approach: ``staging``: the network drives the whole skill from its start; ``coarse``: a non-learned
+            coarse approach first carries the brick to a hover above the pixel servo's estimate, and the network
+            takes over there (:mod:`brickcraft.skills.approach`; the checkpoint must be trained on ``hover``
+            demonstrations).
+        coarse: the coarse approach's settings (:class:`~brickcraft.skills.approach.CoarseApproachConfig`).
     """
 
     checkpoint: str = ""
@@ -122,9 +128,15 @@ class LearnedConfig:
     signals: SignalsConfig = field(default_factory=SignalsConfig)
     rules: RulesConfig = field(default_factory=RulesConfig)
     ablations: list = field(default_factory=list)
+    approach: str = "staging"
+    coarse: CoarseApproachConfig = field(default_factory=CoarseApproachConfig)
 
     def __post_init__(self) -> None:
         coerce_nested(self)  # YAML / Hydra hand the nested groups over as plain mappings
+        if isinstance(self.coarse, dict):
+            self.coarse = CoarseApproachConfig(**self.coarse)
+        if self.approach not in APPROACHES:
+            raise ValueError(f"learned policy: approach must be one of {APPROACHES}, got {self.approach!r}")
         self.ablations = check_ablations(self.ablations)
         if self.handover not in HANDOVERS:
             raise ValueError(f"learned policy: handover must be one of {HANDOVERS}, got {self.handover!r}")
@@ -224,10 +236,12 @@ class LearnedPolicy(ControlledPolicy):
         self.cfg.manual_perception()  # a mismatched overlay is refused here, not in the first trial
         pc = policy.config
         self.variant: str = pc.variant
-        #: a ``use_zoom`` checkpoint also reads the reference-centred crop of ``workspace_hi`` (skills.zoom)
+        #: a ``use_zoom`` checkpoint also reads the reference-centred crop of ``workspace_hi`` (skills.zoom), or
+        #: with ``zoom_source: wrist`` the fixed window of ``wrist_hi``
         self.zoom: bool = bool(getattr(pc, "use_zoom", False))
+        self.zoom_source: str = str(getattr(pc, "zoom_source", "workspace"))
         if self.zoom:
-            self.views = ("workspace", "wrist", "workspace_hi")
+            self.views = ("workspace", "wrist", "wrist_hi" if self.zoom_source == "wrist" else "workspace_hi")
         self._zoom_centre: np.ndarray | None = None
         execute = int(self.cfg.sampler.execute_steps)
         if not 0 <= execute <= int(pc.action_horizon):
@@ -276,7 +290,7 @@ class LearnedPolicy(ControlledPolicy):
         self.reference = None
         self.manual = None
         self._zoom_centre = None
-        if self.zoom:  # centred once per skill execution on the grounding's M_ref (a perception output)
+        if self.zoom and self.zoom_source == "workspace":  # centred once per execution on the grounding's M_ref
             m = getattr(obs.manual, "mask_ref", None) if obs.manual is not None else None
             c = mask_centroid_px(m) if m is not None else None
             if c is None:
@@ -317,7 +331,9 @@ class LearnedPolicy(ControlledPolicy):
         self.manual = self.ablations.manual(self.manual)
         wrist = np.asarray(frames["wrist"].rgb, dtype=np.uint8)
         zoom = None
-        if self.zoom:
+        if self.zoom and self.zoom_source == "wrist":  # a fixed window of the hand camera: not a manual
+            zoom = wrist_zoom(np.asarray(frames["wrist_hi"].rgb, dtype=np.uint8), wrist.shape[0])
+        elif self.zoom:
             hi = np.asarray(frames["workspace_hi"].rgb, dtype=np.uint8)
             factor = max(1, int(round(hi.shape[0] / max(1, self.manual.shape[0]))))
             zoom = self.ablations.manual(zoom_crop(hi, self._zoom_centre, factor, DEFAULT_SIZE))
@@ -341,11 +357,13 @@ class LearnedPolicy(ControlledPolicy):
         return self._rng_seed * 1_000_003 + self._calls
 
 
-def load_learned_policy(config: LearnedConfig, policy_overrides: dict | None = None) -> LearnedPolicy:
-    """Load ``config.checkpoint`` (refusing a config mismatch with ``CheckpointConfigMismatch``) and wrap it.
+def load_learned_policy(config: LearnedConfig, policy_overrides: dict | None = None) -> Any:
+    """Load ``config.checkpoint`` (refusing a config mismatch with ``CheckpointConfigMismatch``) and wrap it: a
+    :class:`LearnedPolicy`, behind the coarse approach when ``config.approach == "coarse"``.
 
     Also refuses a checkpoint whose recorded training overlay (``extra["overlay"]``) differs from
-    ``config.overlay`` for the BrickCraft variant.
+    ``config.overlay`` for the BrickCraft variant, and one whose demonstrations started elsewhere than the
+    approach hands over (``extra["start"]``: ``hover`` for ``coarse``, anything else for ``staging``).
     """
     import torch
 
@@ -371,4 +389,11 @@ def load_learned_policy(config: LearnedConfig, policy_overrides: dict | None = N
     if policy.config.variant == "brickcraft" and trained_overlay and trained_overlay != config.overlay:
         raise ValueError(f"checkpoint {path} was trained on the manual_{trained_overlay} layer but the recipe "
                          f"asks for overlay={config.overlay!r}; pass overlay={trained_overlay} or another checkpoint")
-    return LearnedPolicy(policy, config)
+    # checkpoints written before the hover start existed record no start: none of them was trained on it
+    trained_start = (getattr(policy, "checkpoint_extra", {}) or {}).get("start") or "staging or held"
+    if (trained_start == "hover") != (config.approach == "coarse"):
+        want = "coarse" if trained_start == "hover" else "staging"
+        raise ValueError(f"checkpoint {path} was trained on demonstrations starting at {trained_start!r} but the "
+                         f"recipe asks for approach={config.approach!r}; pass policy.approach={want} or another "
+                         "checkpoint")
+    return with_approach(LearnedPolicy(policy, config), config.approach, config.coarse)

@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from brickcraft.sim.interface import Action, Observation, StepContext
+from brickcraft.skills.approach import APPROACHES, CoarseApproachConfig
 from brickcraft.skills.controller.policy import ControlledPolicy
 from brickcraft.skills.controller import RuleContext, RulesConfig, SignalsConfig, build_controller, coerce_nested
 from brickcraft.skills.learned import tool_yaw_rad
@@ -41,6 +42,9 @@ class NullConfig:
         action_horizon: actions executed per chunk before the next one (the learned policy's default).
         signals: the contact readings the rules share (as ``policy.signals`` of the learned policy).
         rules: the controller rules (as ``policy.rules`` of the learned policy).
+        approach: ``coarse``: behind the learned skill's coarse approach (:mod:`brickcraft.skills.approach`):
+            straight down from the hover above the pixel estimate, the control of a ``coarse`` learned skill.
+        coarse: the coarse approach's settings.
     """
 
     descend_mps: float = ScriptedConfig().align_speed_mps
@@ -49,9 +53,15 @@ class NullConfig:
     action_horizon: int = 8
     signals: SignalsConfig = field(default_factory=SignalsConfig)
     rules: RulesConfig = field(default_factory=RulesConfig)
+    approach: str = "staging"
+    coarse: CoarseApproachConfig = field(default_factory=CoarseApproachConfig)
 
     def __post_init__(self) -> None:
         coerce_nested(self)  # YAML / Hydra hand the nested groups over as plain mappings
+        if isinstance(self.coarse, dict):
+            self.coarse = CoarseApproachConfig(**self.coarse)
+        if self.approach not in APPROACHES:
+            raise ValueError(f"null policy: approach must be one of {APPROACHES}, got {self.approach!r}")
         if self.descend_mps <= 0:
             raise ValueError(f"null policy: descend_mps must be > 0, got {self.descend_mps}")
         if not 1 <= self.action_horizon <= self.horizon:

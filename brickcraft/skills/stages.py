@@ -73,6 +73,7 @@ import dataclasses as _dc  # noqa: E402
 from pathlib import Path  # noqa: E402
 from typing import Any  # noqa: E402
 
+from brickcraft.skills.approach import CoarseApproachPolicy  # noqa: E402
 from brickcraft.skills.learned import LearnedConfig, LearnedPolicy, load_learned_policy  # noqa: E402
 
 
@@ -94,8 +95,8 @@ def _learned_stage(ctx: Any, c: LearnedStageConfig) -> dict[str, Any]:
     log = getattr(ctx, "log", None)
     if log is not None:
         extra = getattr(pol.policy, "checkpoint_extra", {}) or {}
-        log.info("learned policy %s (%s, step %s, overlay %s); controller rules: %s", lc.checkpoint, pol.variant,
-                 extra.get("step"), extra.get("overlay"), ", ".join(pol.controller.names))
+        log.info("learned policy %s (%s, step %s, overlay %s, approach %s); controller rules: %s", lc.checkpoint,
+                 pol.variant, extra.get("step"), extra.get("overlay"), lc.approach, ", ".join(pol.controller.names))
     return {"policy": pol}
 
 
@@ -104,7 +105,7 @@ class DiffusionPolicyStage(Stage):
     """The tau-conditioned diffusion policy (BrickCraft) from a checkpoint, as a closed-loop runner policy."""
 
     version = "2"  # 2: nested config groups (sampler, signals, rules.<rule>) instead of one flat list
-    outputs = {"policy": LearnedPolicy}
+    outputs = {"policy": LearnedPolicy | CoarseApproachPolicy}
     cacheable = False
     Config = LearnedStageConfig
     input_files = {"checkpoint": "file"}
@@ -196,11 +197,18 @@ class _ControlStage(Stage):
 
 @register("policy.null")
 class NullPolicyStage(_ControlStage):
-    """The ``policy=null`` control: straight down from the start under the learned policy's controller rules."""
+    """The ``policy=null`` control: straight down from the start under the learned policy's controller rules
+    (``approach: coarse``: from the coarse approach's hover)."""
 
-    outputs = {"policy": NullPolicy}
+    outputs = {"policy": NullPolicy | CoarseApproachPolicy}
     Config = NullConfig
     policy_class = NullPolicy
+
+    def run(self, ctx):
+        from brickcraft.skills.approach import with_approach
+
+        cfg = _dc.replace(self.config)
+        return {"policy": with_approach(NullPolicy(cfg), cfg.approach, cfg.coarse)}
 
 
 @register("policy.servo")

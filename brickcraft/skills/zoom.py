@@ -10,6 +10,10 @@ and their offset in the crop (about 1.1 mm per pixel at ``factor`` 3) is what pl
 
 Demonstrations record the same crop (``zoom_rgb``), centred on the ground-truth reference mask's centroid in the
 first frame plus a small Gaussian offset (the alignment's centring error; :func:`noisy_centre`).
+
+The *wrist* zoom (``zoom_source: wrist``, :func:`wrist_zoom`) is a fixed window of the hand camera rendered at 2x
+(view ``wrist_hi``): the camera is rigid on the hand, so the window just beyond the held brick, where the studs
+below it appear, is fixed calibration (``WRIST_ZOOM_CENTRE_PX``) and needs no grounding.
 """
 
 from __future__ import annotations
@@ -20,6 +24,22 @@ import numpy as np
 DEFAULT_FACTOR = 3
 #: side of the crop (pixels of ``workspace_hi``)
 DEFAULT_SIZE = 96
+
+
+#: zoom sources: the workspace camera centred on the grounded reference, or the fixed wrist window
+ZOOM_SOURCES = ("workspace", "wrist")
+#: the wrist zoom's window centre (u, v) in base-resolution wrist pixels: beyond the held brick's image, where the
+#: brick below it appears at the seating (measured on hover demonstrations of the 96-px wrist camera)
+WRIST_ZOOM_CENTRE_PX = (48.0, 40.0)
+
+
+def wrist_zoom(wrist_hi: np.ndarray, base_px: int = 96, size: int = DEFAULT_SIZE) -> np.ndarray:
+    """uint8[size,size,3]: the fixed window of the 2x wrist view ``wrist_hi`` (``2 * base_px`` square) around
+    :data:`WRIST_ZOOM_CENTRE_PX` (scaled from a ``base_px`` wrist image)."""
+    img = np.asarray(wrist_hi, dtype=np.uint8)
+    factor = max(1, int(round(img.shape[0] / float(base_px))))
+    centre = np.asarray(WRIST_ZOOM_CENTRE_PX, dtype=float) * base_px / 96.0
+    return zoom_crop(img, centre, factor, size)
 
 
 def mask_centroid_px(mask: np.ndarray) -> np.ndarray | None:

@@ -19,6 +19,14 @@ handover: staging     # after the pick: to a staging pose drawn independently of
 handover_min_m: 0.03  # no carry when already this close
 num_threads: 1
 seed: 0
+approach: staging       # staging: the network drives the whole skill from its start | coarse: a non-learned coarse
+                      # approach (the servo's pixel estimate, unsnapped) first carries the brick to a hover above it
+                      # and the network takes over there (skills/approach.py; needs a checkpoint trained on hover demos)
+coarse:               # the coarse approach (used with approach: coarse)
+  clearance_m: 0.05   # the held brick's bottom above the structure's designed top at the hover
+  speed_mps: 0.3
+  hold: 2             # cycles held at the hover before the hand-over
+  method: face        # the servo's estimate of the reference's top face: face | top (never snapped)
 ablations: []        # controls (issue 15): wrong_tau (another skill's tau) | blank_manual (uniform manual)
 sampler:              # how each action chunk is drawn (not a controller rule)
   samples: 4          # chunks denoised per prediction (batched); their per-step median is executed

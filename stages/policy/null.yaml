@@ -7,6 +7,14 @@ descend_mps: 0.08     # the demonstrations' descent to the studs (ScriptedConfig
 retreat: true         # after the release, rise at the same speed (a trained network retreats after letting go)
 horizon: 16           # actions per "network" chunk, as the learned policy's prediction horizon
 action_horizon: 8     # actions executed per chunk
+approach: staging       # staging: the network drives the whole skill from its start | coarse: a non-learned coarse
+                      # approach (the servo's pixel estimate, unsnapped) first carries the brick to a hover above it
+                      # and the descent starts there: the control of a coarse learned skill
+coarse:               # the coarse approach (used with approach: coarse)
+  clearance_m: 0.05   # the held brick's bottom above the structure's designed top at the hover
+  speed_mps: 0.3
+  hold: 2             # cycles held at the hover before the hand-over
+  method: face        # the servo's estimate of the reference's top face: face | top (never snapped)
 signals:              # as stages/policy/diffusion.yaml (the same rules read the same signals)
   open_below: 0.5
   contact_n: 3.0

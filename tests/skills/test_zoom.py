@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import sys
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -139,3 +140,73 @@ def test_a_checkpoint_written_before_use_zoom_existed_loads_and_resumes(tmp_path
     r = train_policy(again, EpisodeDataset(eps), TrainConfig(steps=3, batch_size=4, warmup_steps=1, plot_every=0,
                                                              checkpoint_every=1), out, resume_from=latest)
     assert r.steps == 3
+
+
+def test_the_wrist_zoom_is_a_fixed_window_of_the_2x_hand_camera():
+    from brickcraft.skills.zoom import WRIST_ZOOM_CENTRE_PX, wrist_zoom
+
+    hi = np.zeros((192, 192, 3), np.uint8)
+    hi[:, :, 0] = np.arange(192)[None, :]  # column index in red
+    hi[:, :, 1] = np.arange(192)[:, None]  # row index in green
+    z = wrist_zoom(hi, 96)
+    cu, cv = (2 * np.asarray(WRIST_ZOOM_CENTRE_PX)).astype(int)
+    assert z.shape == (96, 96, 3)
+    assert z[0, 0, 0] == cu - 48 and z[0, 0, 1] == cv - 48 and z[-1, -1, 0] == cu + 47
+    assert np.array_equal(wrist_zoom(hi, 96), z)  # no centring input: the same window every time
+
+
+def test_the_wrist_zoom_preset_and_its_checks():
+    cfg = preset_config("small_wrist_zoom")
+    assert cfg.use_zoom and cfg.zoom_source == "wrist" and cfg.variant == "brickcraft"
+    g = preset_config("gi_dp_wrist_zoom")
+    assert g.use_zoom and g.zoom_source == "wrist" and g.variant == "gi_dp"  # a fixed window needs no grounding
+    with pytest.raises(ValueError, match="zoom_source must be"):
+        DiffusionPolicyConfig(zoom_source="elbow").validate()
+
+
+def test_a_wrist_zoom_demonstration_records_the_hand_window():
+    from brickcraft.data.collect import plan_demo_jobs, record_demo
+    from brickcraft.data.recording import DemoSettings
+    from brickcraft.data.store import EpisodeStore
+    from brickcraft.execution.cases import seen_cases
+
+    (case, _f), = seen_cases("designs/eval", ["stack"], "seen")[:1]
+    s = DemoSettings(start="hover", zoom=2, zoom_source="wrist", max_cycles=80)
+    with tempfile.TemporaryDirectory() as d:
+        (job,) = plan_demo_jobs([case], 1, 0, d, s)
+        e = record_demo(job)
+        ep = dict(np.load(Path(d) / "episodes" / "000000.npz"))
+        assert EpisodeStore(d).recorded_settings()["zoom_source"] == "wrist"
+    assert e["start"] == "hover"
+    assert ep["zoom_rgb"].shape == ep["wrist_rgb"].shape == (len(ep["action"]), 96, 96, 3)
+    assert not np.array_equal(ep["zoom_rgb"][0], ep["wrist_rgb"][0])
+
+
+def test_a_wrist_zoom_policy_behind_the_coarse_approach_acts_in_a_trial():
+    from brickcraft.execution.jobs import SimConfig, skill_trial_specs, trial_world
+    from brickcraft.reasoning.evalset import load_eval_case
+    from brickcraft.skills.approach import CoarseApproachPolicy
+    from brickcraft.skills.learned import LearnedConfig, LearnedPolicy, expected_policy_config
+
+    tiny = {"encoder": {"resize": IMG, "crop": IMG, "shift_px": 2, "feature_dim": 16, "channels": [8, 16],
+                        "strides": [2, 2], "keypoints": 8},
+            "unet": {"down_dims": [16, 32], "kernel_size": 3, "n_groups": 4, "step_embed_dim": 16}}
+    seen = []
+
+    class Spy(DiffusionPolicy):
+        def predict_action_samples(self, obs, n, seed=0, noise_scale=None):
+            seen.append(obs["zoom_rgb"].shape)
+            return super().predict_action_samples(obs, n, seed=seed, noise_scale=noise_scale)
+
+    net = Spy(expected_policy_config("small_wrist_zoom", tiny))
+    net.fit_normalizers(np.random.default_rng(0).normal(0, 0.01, size=(20, 5)),
+                        np.random.default_rng(1).normal(size=(20, 11)))
+    learned = LearnedPolicy(net, LearnedConfig(preset="small_wrist_zoom", approach="coarse"))
+    assert learned.views == ("workspace", "wrist", "wrist_hi")
+    pol = CoarseApproachPolicy(learned)
+    (spec,) = skill_trial_specs([load_eval_case("designs/eval/stack_seen_00.yaml")], SimConfig(max_cycles=45), 1, 1,
+                                start="staging")
+    with trial_world(spec) as w:
+        r = spec.run_in(w, pol)
+    assert r.privileged == 0 and learned.chunks >= 1
+    assert seen and seen[0][-3:] == (96, 96, 3)  # the window of the 2x hand camera, without any grounding

@@ -124,6 +124,8 @@ class DiffusionPolicyConfig:
         use_workspace: feed the workspace view (the situated manual for ``brickcraft``).
         use_zoom: also feed ``zoom_rgb``, a high-resolution crop of the workspace camera centred on the grounded
             reference (its own encoder; :mod:`brickcraft.skills.zoom`). Needs the situated manual (``brickcraft``).
+        zoom_source: ``workspace`` (above) or ``wrist``: the fixed window of the 2x hand camera
+            (:func:`brickcraft.skills.zoom.wrist_zoom`; any variant).
         obs_horizon: observation steps in the condition.
         pred_horizon: predicted action steps.
         action_horizon: executed action steps (``predict_action`` returns this many).
@@ -139,6 +141,7 @@ class DiffusionPolicyConfig:
     variant: str = "brickcraft"
     use_workspace: bool = True
     use_zoom: bool = False
+    zoom_source: str = "workspace"
     obs_horizon: int = 2
     pred_horizon: int = 16
     action_horizon: int = 8
@@ -199,7 +202,9 @@ class DiffusionPolicyConfig:
                              f"got {self.scheduler.beta_schedule!r}")
         if not 1 <= self.scheduler.num_inference_steps <= self.scheduler.num_train_steps:
             raise ValueError("scheduler.num_inference_steps must be in [1, num_train_steps]")
-        if self.use_zoom and self.variant != "brickcraft":
+        if self.zoom_source not in ("workspace", "wrist"):
+            raise ValueError(f"zoom_source must be 'workspace' or 'wrist', got {self.zoom_source!r}")
+        if self.use_zoom and self.zoom_source == "workspace" and self.variant != "brickcraft":
             raise ValueError("use_zoom needs variant 'brickcraft' (the crop is centred on the grounded reference)")
         if not self.use_workspace and self.variant == "brickcraft":
             raise ValueError("variant 'brickcraft' needs use_workspace=True "
@@ -225,19 +230,29 @@ def small_zoom_config(**overrides: Any) -> DiffusionPolicyConfig:
     return small_config(**overrides)
 
 
-PRESETS = ("small", "small_zoom", "resnet18", "gi_dp", "gi_dp_resnet18")
+def small_wrist_zoom_config(**overrides: Any) -> DiffusionPolicyConfig:
+    """``small`` plus the wrist zoom: the fixed window of the 2x hand camera beyond the held brick."""
+    overrides.setdefault("use_zoom", True)
+    overrides.setdefault("zoom_source", "wrist")
+    return small_config(**overrides)
+
+
+PRESETS = ("small", "small_zoom", "small_wrist_zoom", "resnet18", "gi_dp", "gi_dp_resnet18", "gi_dp_wrist_zoom")
 
 
 def preset_config(name: str, **overrides: Any) -> DiffusionPolicyConfig:
     """Named configs for recipes: ``small`` (BrickCraft), ``small_zoom`` (BrickCraft with the zoom view, the CPU
-    default since issue 15), ``resnet18`` (BrickCraft, paper encoder),
-    ``gi_dp`` / ``gi_dp_resnet18`` (the goal-image baseline with either encoder)."""
+    default since issue 15), ``small_wrist_zoom`` (BrickCraft with the wrist zoom), ``resnet18`` (BrickCraft, paper
+    encoder), ``gi_dp`` / ``gi_dp_resnet18`` / ``gi_dp_wrist_zoom`` (the goal-image baseline with either encoder, or
+    with the wrist zoom)."""
     if name not in PRESETS:
         raise ValueError(f"unknown policy preset {name!r}; expected one of {PRESETS}")
     if name.startswith("gi_dp"):
         overrides.setdefault("variant", "gi_dp")
     if name == "small_zoom":
         return small_zoom_config(**overrides)
+    if name.endswith("wrist_zoom"):
+        return small_wrist_zoom_config(**overrides)
     return resnet18_config(**overrides) if name.endswith("resnet18") else small_config(**overrides)
 
 
