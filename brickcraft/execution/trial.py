@@ -43,8 +43,8 @@ from brickcraft.skills.pick import PickConfig, grasp_yaw
 class SkillTrialResult:
     """One single-step trial (``privileged``: 1 when a privileged part ran; the held start always is one).
 
-    ``start``: ``held``, ``staging`` or ``hover``; ``start_to_target_xy_m``: the staging or hover start's x/y distance to the target's
-    designed pose (m; None for the held start).
+    ``start``: ``held``, ``staging`` or ``hover``; ``start_to_target_xy_m``: the staging or hover start's x/y
+    distance to the target's designed pose (m; None for the held start).
     """
 
     name: str
@@ -89,13 +89,17 @@ def staging_start(world, step, seed: int, cfg: StagingConfig | None = None) -> S
     observation: the policy learns nothing from it but what its own sensors see afterwards.
     """
     pose = draw_staging_pose(step, calibration(world), seed, cfg)
-    brick = step.tgt
+    _grasped_at(world, step.tgt, pose)
+    return pose
+
+
+def _grasped_at(world, brick, pose: StagingPose) -> None:
+    """Teleport the arm to ``pose`` with ``brick`` at the pick's nominal grasp below it (a setup operation)."""
     world.teleport_ee(pose.pos_m, pose.yaw_rad, gripper=1.0)
     grasp_z = PickConfig().grasp_z_offset_m
     world.add_brick(brick, locked=False, pos_m=np.asarray(pose.pos_m) - np.array([0, 0, grasp_z]),
                     quat_xyzw=world.p.getQuaternionFromEuler([0, 0, pose.yaw_rad]))
     world.attach(brick.id)
-    return pose
 
 
 def hover_start(priv: Privileged, step, seed: int, noise_m: tuple[float, float] = HOVER_NOISE_M,
@@ -111,13 +115,9 @@ def hover_start(priv: Privileged, step, seed: int, noise_m: tuple[float, float] 
     bound = np.asarray(noise_m, dtype=float)
     err = np.random.default_rng([int(seed), 7]).uniform(-bound, bound)
     clear = CoarseApproachConfig().clearance_m if clearance_m is None else float(clearance_m)
-    pos = hover_pose_m(np.asarray(centre[:2]) + err, step, float(calib.plate_origin_m[2]), clear)
-    world.teleport_ee(pos, yaw, gripper=1.0)
-    grasp_z = PickConfig().grasp_z_offset_m
-    world.add_brick(step.tgt, locked=False, pos_m=pos - np.array([0, 0, grasp_z]),
-                    quat_xyzw=world.p.getQuaternionFromEuler([0, 0, yaw]))
-    world.attach(step.tgt.id)
-    return StagingPose(pos, yaw)
+    pose = StagingPose(hover_pose_m(np.asarray(centre[:2]) + err, step, float(calib.plate_origin_m[2]), clear), yaw)
+    _grasped_at(world, step.tgt, pose)
+    return pose
 
 
 def trial_perception(policy: Any) -> Any:
