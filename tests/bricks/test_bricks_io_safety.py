@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
+from text_fuzz import mutate
 
 from brickcraft.bricks import Brick, DesignError, Structure, build_structure
 from brickcraft.bricks.colors import COLORS
@@ -269,25 +270,6 @@ _SNIPPETS = ["&a ", "*a", "<<: ", "!!python/object/apply:os.system [ls]", "\ufef
              "0 FILE a.ldr\n", "1 16 0 0 0 1 0 0 0 1 0 0 0 1 a.ldr\n", "0 !BRICKCRAFT id \"", "NaN", "é"]
 
 
-def _mutate(rng: random.Random, text: str) -> str:
-    for _ in range(rng.randint(1, 4)):
-        i, j = sorted(rng.randrange(len(text) + 1) for _ in range(2))
-        op = rng.randrange(5)
-        if op == 0:
-            text = text[:i] + text[j:]
-        elif op == 1:
-            text = text[:i] + rng.choice(_SNIPPETS) + text[i:]
-        elif op == 2:
-            text = text[:i] + text[i:j] * rng.randint(2, 3) + text[j:]
-        elif op == 3:
-            text = text[:i] + "".join(chr(rng.randrange(1, 0x3000)) for _ in range(rng.randint(1, 4))) + text[j:]
-        else:
-            lines = text.split("\n")
-            rng.shuffle(lines)
-            text = "\n".join(lines)
-    return text
-
-
 def test_fuzzed_design_files_load_or_raise_design_error(tmp_path):
     castle = load_design(ROOT / "designs" / "castle.yaml")
     seeds = {".yaml": (ROOT / "designs" / "castle.yaml").read_text(),
@@ -299,7 +281,7 @@ def test_fuzzed_design_files_load_or_raise_design_error(tmp_path):
     loaded = 0
     for k in range(300):
         ext = list(seeds)[k % 4]
-        text = _mutate(rng, seeds[ext])
+        text = mutate(rng, seeds[ext], _SNIPPETS)
         try:
             s = parse_design_text(text, ext, source=f"fuzz{ext}")
         except DesignError:

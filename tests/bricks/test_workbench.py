@@ -251,22 +251,15 @@ def test_load_workbench_task_missing_file(tmp_path):
 def test_fuzzed_task_files_load_or_raise_design_error():
     import random
 
+    from text_fuzz import mutate
+
     rng = random.Random(5)
     seed = EXAMPLE.read_text()
     snippets = ["&a ", "*a", "!!python/name:os.system", "\x00", "1e999", "9" * 40, "-", ".nan", "[", "]", "{",
                 "}", ":", "\n", "bricks:", "blocks:", "rotation: [0, 0, 45]", "pos: [1, 2]", "type: brick_3x3"]
     loaded = 0
     for _ in range(300):
-        text = seed
-        for _ in range(rng.randint(1, 3)):
-            i, j = sorted(rng.randrange(len(text) + 1) for _ in range(2))
-            op = rng.randrange(3)
-            if op == 0:
-                text = text[:i] + text[j:]
-            elif op == 1:
-                text = text[:i] + rng.choice(snippets) + text[i:]
-            else:
-                text = text[:i] + "".join(chr(rng.randrange(1, 0x3000)) for _ in range(rng.randint(1, 3))) + text[j:]
+        text = mutate(rng, seed, snippets, max_edits=3)
         try:
             s = parse_design_text(text, ".yaml", source="fuzz.yaml")
         except DesignError:
