@@ -1,8 +1,9 @@
 """Demonstration collection: the scripted expert on seeded single-step trials, recorded into an EpisodeStore.
 
 Each demonstration is one single-step trial as ``brickcraft.execution.trial.run_skill_trial`` runs it (the base
-structure built, the target held at the recording's ``start``: above the target or at a staging pose drawn from
-the seed, the expert placing it), in a world reset from the trial seed
+structure built, the target held at the recording's ``start``: above the target, at a staging pose drawn from
+the seed, at a hover near the target, or at the staging pose followed by the coarse approach; the expert placing
+it), in a world reset from the trial seed
 (placement, camera jitter, light, distractors), with waypoint noise from the same seed. Episode numbers and
 seeds depend only on (seed, case order, repetition), so a resumed or parallel collection records the same data.
 The recording settings (:func:`recording_settings`) go into the store's ``meta.json``; a collection resumed with
@@ -26,6 +27,7 @@ from brickcraft.execution.jobs import SkillTrialJob, run_job
 from brickcraft.execution.step import ExecConfig
 from brickcraft.sim.trial import TrialConfig
 from brickcraft.sim.world import WorldConfig
+from brickcraft.skills.approach import CoarseApproachPolicy
 from brickcraft.skills.scripted import ScriptedConfig, ScriptedExpert
 
 
@@ -84,7 +86,15 @@ def demo_job(job: DemoJob) -> SkillTrialJob:
     scripted = ScriptedConfig(noise_xy_mm=s.noise_xy_mm, noise_z_mm=s.noise_z_mm, noise_yaw_deg=s.noise_yaw_deg,
                               align_noise_mm=s.align_noise_mm, dart_xy_mm=s.dart_xy_mm)
     return SkillTrialJob(job.case, job.seed, world, TrialConfig() if s.randomize else TrialConfig.fixed(), scripted,
-                         ExecConfig(retries=0, max_cycles=s.max_cycles), start=s.start)
+                         ExecConfig(retries=0, max_cycles=s.max_cycles),
+                         start="staging" if s.start == "coarse" else s.start)
+
+
+def demonstrator(job: DemoJob, trial: SkillTrialJob) -> Any:
+    """The scripted expert; for ``start: coarse`` behind the non-learned coarse approach (the expert from its
+    hover; :class:`~brickcraft.skills.approach.CoarseApproachPolicy`)."""
+    expert = ScriptedExpert(trial.scripted, job.seed)
+    return CoarseApproachPolicy(expert) if job.settings.start == "coarse" else expert
 
 
 def record_demo(job: DemoJob, store: EpisodeStore | None = None) -> dict:
@@ -102,9 +112,8 @@ def record_demo(job: DemoJob, store: EpisodeStore | None = None) -> dict:
     step = job.case.plan_step()
     t0 = time.perf_counter()
     rec = EpisodeRecorder()
-    r = run_job(trial, RecordingPolicy(ScriptedExpert(trial.scripted, job.seed), rec, masks=s.masks, zoom=s.zoom,
-                                       zoom_source=s.zoom_source,
-                                       seed=job.seed))
+    r = run_job(trial, RecordingPolicy(demonstrator(job, trial), rec, masks=s.masks, zoom=s.zoom,
+                                       zoom_source=s.zoom_source, seed=job.seed))
     wall = time.perf_counter() - t0
     if len(rec) == 0:
         raise RuntimeError(f"demo {job.episode} ({job.case.name}, seed {job.seed}): the expert ran no cycle "
@@ -113,7 +122,7 @@ def record_demo(job: DemoJob, store: EpisodeStore | None = None) -> dict:
     info = {"case": job.case.name, "case_file": job.case_file, "structure": job.case.base.name,
             "ref_id": step.ref.id if step.ref is not None else None, "target_id": step.tgt.id,
             "skill": job.case.skill, "split": job.case.split, "seed": job.seed, "success": bool(r.success),
-            "failure": r.failure, "cycles": int(r.cycles), "wall_s": round(wall, 3), "start": r.start,
+            "failure": r.failure, "cycles": int(r.cycles), "wall_s": round(wall, 3), "start": s.start,
             "start_to_target_xy_m": r.start_to_target_xy_m}
     return rec.finalize(store, job.episode, tau, info)
 

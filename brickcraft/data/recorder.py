@@ -133,6 +133,11 @@ class RecordingPolicy:
     def phase(self) -> str:
         return getattr(self.policy, "phase", "")
 
+    @property
+    def perception(self) -> Any:
+        """The wrapped policy's perception phases (the coarse approach's servo needs ``M_ref``), if any."""
+        return getattr(self.policy, "perception", None)
+
     #: PRIVILEGED: the recorded ground-truth masks come from simulator body ids (so the run reports it)
     privileged: bool = True
 
@@ -158,6 +163,8 @@ class RecordingPolicy:
 
     def act(self, obs):
         action = self.policy.act(obs)
+        if not getattr(self.policy, "handed_over", True):  # the coarse approach's carry: not the expert's skill
+            return action
         masks = None
         if self.masks:
             seg = obs.frames[self.recorder.views[0]].seg

@@ -10,6 +10,10 @@ from dataclasses import asdict, dataclass
 from typing import Any
 
 
+#: where a demonstration's held brick starts (``coarse``: staging + the coarse approach, see DemoSettings.start)
+DEMO_STARTS = ("held", "staging", "hover", "coarse")
+
+
 @dataclass
 class DemoSettings:
     """Everything about a demonstration except its case and seed (picklable, for process pools).
@@ -32,7 +36,9 @@ class DemoSettings:
             (the old protocol; the default of stores recorded before this field) or ``staging``, a staging pose
             drawn from the trial seed independently of the target (issue #15), or ``hover``: above the target
             within the coarse estimate's error (demonstrations of the fine phase behind the coarse approach,
-            :mod:`brickcraft.skills.approach`; a privileged demonstrator setup).
+            :mod:`brickcraft.skills.approach`; a privileged demonstrator setup), or ``coarse``: the staging start,
+            then the non-learned coarse approach from pixels, then the expert; only the expert's fine phase from
+            that hover is recorded (the hover's error is the one the camera jitter causes in trials).
     """
 
     image_size: int = 96
@@ -51,8 +57,8 @@ class DemoSettings:
     def __post_init__(self) -> None:
         if self.zoom_source not in ("workspace", "wrist"):
             raise ValueError(f"demonstrations: zoom_source must be 'workspace' or 'wrist', got {self.zoom_source!r}")
-        if self.start not in ("held", "staging", "hover"):
-            raise ValueError(f"demonstrations: start must be 'held', 'staging' or 'hover', got {self.start!r}")
+        if self.start not in DEMO_STARTS:
+            raise ValueError(f"demonstrations: start must be one of {DEMO_STARTS}, got {self.start!r}")
 
 
 #: The demonstrating policy, recorded with the settings (the scripted expert is the only one collection runs).

@@ -108,8 +108,8 @@ def load_dataset(store: Any, s: TrainSettings, variant: str, zoom: bool = False)
 
 
 def _recorded_start(store: Any) -> str:
-    """Where the store's demonstrations started (``held`` | ``staging`` | ``hover``; ``""`` when unrecorded): a
-    ``hover`` checkpoint runs behind the coarse approach (``LearnedConfig.approach``)."""
+    """Where the store's demonstrations started (``held`` | ``staging`` | ``hover`` | ``coarse``; ``""`` when
+    unrecorded): a ``hover`` or ``coarse`` checkpoint runs behind the coarse approach (``LearnedConfig.approach``)."""
     rec = store.recorded_settings() if callable(getattr(store, "recorded_settings", None)) else None
     return str((rec or {}).get("start", ""))
 

@@ -13,8 +13,11 @@ splits the skill in two:
 
 The hover is wherever the workspace camera's estimate puts it -- a trial jitters that camera by up to 2 deg, so
 often a stud or more off. Its control is the wrapped null policy: straight down from the hover (the coarse
-estimate's own success). Demonstrations for the fine phase start at a hover drawn around the true target
-(``start: hover`` in :mod:`brickcraft.execution.trial`, a privileged demonstrator setup).
+estimate's own success). Demonstrations for the fine phase start either at a hover drawn around the true target
+(``start: hover`` in :mod:`brickcraft.execution.trial`, a privileged demonstrator setup) or where this very approach
+puts the brick (``start: coarse`` in :mod:`brickcraft.data.collect`: the staging start, this approach, then the
+scripted expert; only the fine phase is recorded). The second gives the hover the error the workspace camera's
+jitter really causes, the same error the situated manual of those frames carries.
 """
 
 from __future__ import annotations
@@ -32,6 +35,9 @@ from brickcraft.skills.servo import ServoConfig, ServoPolicy, designed_body_top_
 
 #: how a skill reaches its fine phase (``LearnedConfig.approach``)
 APPROACHES = ("staging", "coarse")
+
+#: the demonstration starts a fine-phase checkpoint may have been trained on (``extra["start"]``)
+FINE_PHASE_STARTS = ("hover", "coarse")
 
 
 @dataclass
@@ -76,7 +82,9 @@ class CoarseApproachPolicy:
 
     Until the hover is reached this plays the carry (phases ``lift`` / ``above``: the loop checks collisions); then
     it resets ``inner`` on that cycle's observation and hands every further call to it. Any other attribute
-    (``controller``, ``variant``, ``chunks`` ...) is the wrapped policy's.
+    (``controller``, ``variant``, ``chunks`` ...) is the wrapped policy's. A privileged ``inner`` (the scripted
+    expert recording ``start: coarse`` demonstrations) gets the loop's privileged handle at its reset; the carry
+    itself never reads it.
     """
 
     def __init__(self, inner: Any, config: CoarseApproachConfig | None = None) -> None:
@@ -87,6 +95,7 @@ class CoarseApproachPolicy:
         self._i = 0
         self._ctx: StepContext | None = None
         self._fine = False
+        self._priv: Any = None
         self.hover_m: np.ndarray | None = None
         self.phase = ""
 
@@ -101,7 +110,16 @@ class CoarseApproachPolicy:
         """The inner policy's perception phases (their grounding gives the servo ``M_ref`` too), else the servo's."""
         return getattr(self.inner, "perception", None) or self._servo.perception
 
-    privileged = False
+    @property
+    def privileged(self) -> bool:
+        """The wrapped policy's flag (the carry reads no privileged state)."""
+        return bool(getattr(self.inner, "privileged", False))
+
+    @property
+    def handed_over(self) -> bool:
+        """True once the wrapped policy runs (a recorder keeps only these cycles)."""
+        return self._fine
+
     handover = "staging"
     handover_min_m = 0.0
 
@@ -111,10 +129,11 @@ class CoarseApproachPolicy:
         return getattr(self.inner, name)
 
     # -- protocol -------------------------------------------------------------------------------------------------
-    def reset(self, ctx: StepContext, obs: Observation) -> None:
-        """Estimate the target from this frame and plan the carry to the hover above it."""
+    def reset(self, ctx: StepContext, obs: Observation, privileged: Any = None) -> None:
+        """Estimate the target from this frame and plan the carry to the hover above it (``privileged``: kept for
+        a privileged ``inner`` only)."""
         self._servo.reset(ctx, obs)
-        self._ctx, self._fine, self._i = ctx, False, 0
+        self._ctx, self._fine, self._i, self._priv = ctx, False, 0, privileged
         plate_z = float(ctx.calibration.plate_origin_m[2])
         self.hover_m = hover_pose_m(self._servo.target_pos_m[:2], ctx.step, plate_z, self.cfg.clearance_m)
         cur = np.asarray(obs.proprio.ee_pos_m, dtype=float)
@@ -131,7 +150,10 @@ class CoarseApproachPolicy:
     def act(self, obs: Observation) -> Action:
         if not self._fine and self._i >= len(self._plan):
             self._fine = True
-            self.inner.reset(self._ctx, obs)
+            if self.privileged:
+                self.inner.reset(self._ctx, obs, self._priv)
+            else:
+                self.inner.reset(self._ctx, obs)
         if self._fine:
             a = self.inner.act(obs)
             self.phase = getattr(self.inner, "phase", "")

@@ -36,7 +36,7 @@ from brickcraft.perception.types import PerceptionError
 from brickcraft.paths import resolve_repo_path
 from brickcraft.sim.interface import Action, Observation, StepContext
 from brickcraft.skills.ablations import Ablations, check_ablations
-from brickcraft.skills.approach import APPROACHES, CoarseApproachConfig, with_approach
+from brickcraft.skills.approach import APPROACHES, FINE_PHASE_STARTS, CoarseApproachConfig, with_approach
 from brickcraft.skills.controller.policy import ControlledPolicy
 from brickcraft.skills.controller import (RuleContext, RulesConfig, SignalsConfig, build_controller, checked_value,
                                           coerce_nested)
@@ -111,8 +111,8 @@ class LearnedConfig:
             ``blank_manual``: :mod:`brickcraft.skills.ablations`); empty for the method itself.
         approach: ``staging``: the network drives the whole skill from its start; ``coarse``: a non-learned
             coarse approach first carries the brick to a hover above the pixel servo's estimate, and the network
-            takes over there (:mod:`brickcraft.skills.approach`; the checkpoint must be trained on ``hover``
-            demonstrations).
+            takes over there (:mod:`brickcraft.skills.approach`; the checkpoint must be trained on ``hover`` or
+            ``coarse`` demonstrations).
         coarse: the coarse approach's settings (:class:`~brickcraft.skills.approach.CoarseApproachConfig`).
     """
 
@@ -363,7 +363,7 @@ def load_learned_policy(config: LearnedConfig, policy_overrides: dict | None = N
 
     Also refuses a checkpoint whose recorded training overlay (``extra["overlay"]``) differs from
     ``config.overlay`` for the BrickCraft variant, and one whose demonstrations started elsewhere than the
-    approach hands over (``extra["start"]``: ``hover`` for ``coarse``, anything else for ``staging``).
+    approach hands over (``extra["start"]``: ``hover`` or ``coarse`` for ``coarse``, anything else for ``staging``).
     """
     import torch
 
@@ -391,8 +391,9 @@ def load_learned_policy(config: LearnedConfig, policy_overrides: dict | None = N
                          f"asks for overlay={config.overlay!r}; pass overlay={trained_overlay} or another checkpoint")
     # checkpoints written before the hover start existed record no start: none of them was trained on it
     trained_start = (getattr(policy, "checkpoint_extra", {}) or {}).get("start") or "staging or held"
-    if (trained_start == "hover") != (config.approach == "coarse"):
-        want = "coarse" if trained_start == "hover" else "staging"
+    behind = trained_start in FINE_PHASE_STARTS
+    if behind != (config.approach == "coarse"):
+        want = "coarse" if behind else "staging"
         raise ValueError(f"checkpoint {path} was trained on demonstrations starting at {trained_start!r} but the "
                          f"recipe asks for approach={config.approach!r}; pass policy.approach={want} or another "
                          "checkpoint")

@@ -16,6 +16,7 @@ align_noise_mm: 0.3         # on the aligned/press waypoints (keep < the 3 mm ca
 masks: true                 # ground-truth masks from the segmentation buffer
 dart_xy_mm: 0.0             # DART recovery data: executed x/y perturbation during the descent, label unperturbed
 start: staging              # staging: a pose drawn from the seed, independent of the target (issue #15); held: above it;
-                            # hover: above it within the coarse estimate's error (privileged; skills/approach.py)
+                            # hover: above it within the coarse estimate's error (privileged; skills/approach.py);
+                            # coarse: staging, then the coarse approach from pixels; only the expert's part recorded
 zoom: 3                     # also record zoom_rgb: a 3x crop of the workspace camera around the reference (0 = none)
 zoom_source: workspace      # workspace: that crop | wrist: the fixed window of the 2x hand camera beyond the held brick

@@ -104,3 +104,63 @@ def test_a_checkpoint_not_trained_from_the_hover_is_refused_behind_the_coarse_ap
     with pytest.raises(ValueError, match="pass policy.approach=staging"):
         load_learned_policy(cfg)
     assert not isinstance(load_learned_policy(LearnedConfig(checkpoint=cfg.checkpoint)), CoarseApproachPolicy)
+
+
+class _PrivilegedInner(_Inner):
+    privileged = True
+
+    def reset(self, ctx, obs, privileged=None) -> None:  # the demonstrator's signature
+        super().reset(ctx, obs)
+        self.handle = privileged
+
+
+def test_a_privileged_inner_gets_the_loops_handle_only_at_the_hand_over():
+    case, spec = _spec("stack_seen_00", seed=3)
+    inner = _PrivilegedInner()
+    pol = CoarseApproachPolicy(inner)
+    assert pol.privileged and not pol.handed_over
+    with trial_world(spec) as w:
+        r = spec.run_in(w, pol)
+    assert inner.resets == 1 and inner.handle is not None and pol.handed_over
+    assert r.privileged == 1  # the demonstrator behind the approach is reported as what it is
+
+
+def test_a_coarse_demonstration_records_the_expert_from_where_the_pixel_estimate_put_it():
+    import tempfile
+    from pathlib import Path
+
+    from brickcraft.data.collect import plan_demo_jobs, record_demo
+    from brickcraft.data.recording import DemoSettings
+    from brickcraft.execution.cases import seen_cases
+
+    (case, _f), = seen_cases("designs/eval", ["stack"], "seen")[:1]
+    s = DemoSettings(start="coarse", max_cycles=120)
+    with tempfile.TemporaryDirectory() as d:
+        (job,) = plan_demo_jobs([case], 1, 0, d, s)
+        e = record_demo(job)
+        ep = dict(np.load(Path(d) / "episodes" / "000000.npz"))
+    assert e["start"] == "coarse" and e["success"]
+    # the carry's cycles ran but were not recorded: the first recorded cycle is at the hover, not the staging pose
+    assert len(ep["action"]) < e["cycles"]
+    first, seated = ep["ee_pos_m"][0], ep["ee_pos_m"][np.argmin(ep["ee_pos_m"][:, 2])]
+    assert np.hypot(*(first[:2] - seated[:2])) < 0.04 < e["start_to_target_xy_m"] + 0.04
+    assert first[2] - seated[2] > 0.03  # it starts above the clearance, so the recording shows the descent
+    with pytest.raises(ValueError, match="start must be one of"):
+        DemoSettings(start="teleport")
+
+
+@pytest.mark.parametrize("start", ["hover", "coarse"])
+def test_a_checkpoint_from_fine_phase_demonstrations_runs_only_behind_the_coarse_approach(tmp_path, start):
+    from brickcraft.skills.diffusion import DiffusionPolicy
+    from brickcraft.skills.learned import expected_policy_config, load_learned_policy
+
+    tiny = {"encoder": {"resize": 64, "crop": 64, "shift_px": 2, "feature_dim": 16, "channels": [8, 16],
+                        "strides": [2, 2], "keypoints": 8},
+            "unet": {"down_dims": [16, 32], "kernel_size": 3, "n_groups": 4, "step_embed_dim": 16}}
+    net = DiffusionPolicy(expected_policy_config("small", tiny))
+    net.fit_normalizers(np.random.default_rng(0).normal(size=(20, 5)), np.random.default_rng(1).normal(size=(20, 11)))
+    path = net.save_checkpoint(tmp_path / "p.pt", {"overlay": "dim", "start": start})
+    assert isinstance(load_learned_policy(LearnedConfig(checkpoint=str(path), approach="coarse"), tiny),
+                      CoarseApproachPolicy)
+    with pytest.raises(ValueError, match=f"starting at '{start}'.*pass policy.approach=coarse"):
+        load_learned_policy(LearnedConfig(checkpoint=str(path)), tiny)
