@@ -4,8 +4,8 @@ bricks:
   - {id: b1, type: duplo_2x4, pos: [0, 0, 0], rot: 1, color: yellow}
   - {id: b2, type: duplo_2x4, pos: [6, 0, 0], rot: 1, color: yellow}
   - {id: b3, type: duplo_2x4, pos: [0, 0, 1], rot: 0, color: blue}
-  - {id: b4, type: duplo_2x4, pos: [0, 2, 1], rot: 0, color: blue}
-  - {id: b5, type: duplo_2x4, pos: [4, 0, 1], rot: 0, color: blue}
+  - {id: b4, type: duplo_2x2, pos: [6, 0, 1], rot: 0, color: blue}
+  - {id: b5, type: duplo_2x2, pos: [0, 2, 1], rot: 0, color: blue}
   - {id: b6, type: duplo_2x4, pos: [4, 2, 1], rot: 0, color: blue}
   - {id: b7, type: duplo_2x4, pos: [2, 0, 2], rot: 0, color: blue}
   - {id: b8, type: duplo_2x4, pos: [2, 2, 2], rot: 0, color: blue}

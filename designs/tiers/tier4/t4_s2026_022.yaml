@@ -7,9 +7,8 @@ bricks:
   - {id: b4, type: duplo_2x4, pos: [2, 0, 0], rot: 0, color: green}
   - {id: b5, type: duplo_2x4, pos: [0, 0, 1], rot: 0, color: green}
   - {id: b6, type: duplo_2x4, pos: [4, 0, 1], rot: 1, color: green}
-  - {id: b7, type: duplo_2x4, pos: [2, 4, 1], rot: 0, color: green}
+  - {id: b7, type: duplo_2x2, pos: [4, 4, 1], rot: 0, color: green}
   - {id: b8, type: duplo_2x4, pos: [0, 2, 1], rot: 1, color: green}
-  - {id: b9, type: duplo_2x4, pos: [1, 0, 2], rot: 0, color: blue}
-  - {id: b10, type: duplo_2x4, pos: [1, 2, 2], rot: 0, color: blue}
-  - {id: b11, type: duplo_2x4, pos: [1, 4, 2], rot: 0, color: blue}
-  - {id: b12, type: duplo_2x4, pos: [2, 1, 3], rot: 1, color: red}
+  - {id: b9, type: duplo_2x4, pos: [1, 1, 2], rot: 1, color: red}
+  - {id: b10, type: duplo_2x4, pos: [3, 1, 2], rot: 1, color: red}
+  - {id: b11, type: duplo_2x2, pos: [2, 2, 3], rot: 0, color: blue}
