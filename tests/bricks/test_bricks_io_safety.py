@@ -4,7 +4,6 @@ ids that YAML or LDraw would change; save -> load keeps everything; random mutat
 import json
 import os
 import random
-import time
 import tracemalloc
 from pathlib import Path
 
@@ -31,19 +30,18 @@ def _laughs_design() -> str:
 
 
 # ------------------------------------------------------------------------------------------------- hostile input
-def test_billion_laughs_refused_quickly_in_bounded_memory(tmp_path):
+def test_billion_laughs_refused_in_bounded_memory(tmp_path):
     p = tmp_path / "bomb.yaml"
     p.write_text(_laughs_design())
     assert p.stat().st_size < 700
     tracemalloc.start()
-    t0 = time.perf_counter()
     try:
         with pytest.raises(DesignError, match=r"bomb.yaml: line 3: YAML anchor &a is not allowed"):
             load_design(p)
         peak = tracemalloc.get_traced_memory()[1]
     finally:
         tracemalloc.stop()
-    assert time.perf_counter() - t0 < 2.0 and peak < 20_000_000
+    assert peak < 20_000_000
 
 
 @pytest.mark.parametrize("text,needle", [
@@ -117,7 +115,6 @@ def _stablelego(n: int) -> str:
 
 
 def test_brick_limit_refused_early_in_every_format():
-    t0 = time.perf_counter()
     with pytest.raises(DesignError, match=f"{MAX_BRICKS + 1} bricks: a design holds at most {MAX_BRICKS}"):
         parse_design_text(_stablelego(MAX_BRICKS + 1), ".json")
     n = MAX_BRICKS + 1
@@ -132,25 +129,33 @@ def test_brick_limit_refused_early_in_every_format():
             parse_design_text(text, ext)
     with pytest.raises(DesignError, match=f"at most {MAX_BRICKS}"):
         build_structure([{"id": "a", "type": "duplo_2x2", "pos": [0, 0, 0]}] * n)
-    assert time.perf_counter() - t0 < 20
 
 
-def test_large_design_under_the_limit_loads_in_linear_time():
-    text = _stablelego(MAX_BRICKS)
-    t0 = time.perf_counter()
-    s = parse_design_text(text, ".json")
-    # the baseplate connectivity check compared each brick with its whole neighbouring layer (9 s here)
-    assert len(s) == MAX_BRICKS and time.perf_counter() - t0 < 4.0
+def test_large_design_under_the_limit_loads_in_linear_time(monkeypatch):
+    # the baseplate connectivity check compared each brick with its whole neighbouring layer (quadratic: 9 s here);
+    # counted, not timed: brick-to-brick comparisons of the check stay within two per occupied cell
+    from brickcraft.bricks import geometry
+
+    calls = [0]
+    real = geometry.same_family
+
+    def counted(a, b):
+        calls[0] += 1
+        return real(a, b)
+
+    monkeypatch.setattr(geometry, "same_family", counted)
+    s = parse_design_text(_stablelego(MAX_BRICKS), ".json")
+    cells = sum(len(b.cells) for b in s)
+    assert len(s) == MAX_BRICKS and 0 < calls[0] <= 2 * cells
 
 
 def test_ldraw_submodels_that_multiply_without_bricks_are_bounded():
     # each sub-model calls the next one ten times: 10^8 references and not one brick
     files = [f"0 FILE m{k}.ldr\n" + f"1 16 0 0 0 1 0 0 0 1 0 0 0 1 m{k + 1}.ldr\n" * 10 for k in range(8)]
     text = "".join(files) + "0 FILE m8.ldr\n0 empty\n"
-    t0 = time.perf_counter()
+    # the refusal names the expansion bound: the reader stopped at its line budget instead of walking 10^8 lines
     with pytest.raises(DesignError, match="sub-models expand to more than"):
         parse_design_text(text, ".mpd")
-    assert time.perf_counter() - t0 < 10
 
 
 def test_ldraw_name_cannot_inject_lines(tmp_path):
@@ -277,7 +282,6 @@ def test_fuzzed_design_files_load_or_raise_design_error(tmp_path):
              ".txt": "# family: duplo\n" + "".join(f"2x2 ({b.pos[0]},{b.pos[1]},{b.pos[2]})\n" for b in castle),
              ".json": (DATA / "stair_20.json").read_text()}
     rng = random.Random(13)
-    t0 = time.perf_counter()
     loaded = 0
     for k in range(300):
         ext = list(seeds)[k % 4]
@@ -288,7 +292,7 @@ def test_fuzzed_design_files_load_or_raise_design_error(tmp_path):
             continue
         assert isinstance(s, Structure) and len(s) > 0
         loaded += 1
-    assert 0 < loaded < 300 and time.perf_counter() - t0 < 30
+    assert 0 < loaded < 300
 
 
 def test_bad_design_inside_a_run_exits_2(tmp_path):

@@ -6,7 +6,7 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
-import time
+import tracemalloc
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Optional
@@ -216,10 +216,15 @@ def test_option_files_refuse_duplicate_keys_and_alias_bombs(project):
     """)
     with pytest.raises(RecipeLoadError, match=r"stages/maker/dup.yaml: line 3: duplicate key 'n' \(first at line 2\)"):
         load_recipe(path)
-    t0 = time.perf_counter()
-    with pytest.raises(RecipeLoadError, match="stages/maker/bomb.yaml: line 2: YAML anchor &a is not allowed"):
-        load_recipe(path, ["maker=bomb"])  # 9**8 nodes once expanded: refused before OmegaConf copies them
-    assert time.perf_counter() - t0 < 5.0
+    # 9**8 nodes once expanded: refused at the anchor itself, before OmegaConf copies them (bounded memory)
+    tracemalloc.start()
+    try:
+        with pytest.raises(RecipeLoadError, match="stages/maker/bomb.yaml: line 2: YAML anchor &a is not allowed"):
+            load_recipe(path, ["maker=bomb"])
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 50_000_000
     with pytest.raises(RecipeLoadError, match="stages/maker/alias.yaml: line 2: YAML anchor &n"):
         load_recipe(path, ["maker=alias"])
 
