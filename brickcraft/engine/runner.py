@@ -357,6 +357,15 @@ def _aggregate_metrics(per_item: list[dict[str, Any]]) -> dict[str, Any]:
     return out
 
 
+def shows_progress(in_loop: bool, outer_index: int | None, executor: str) -> bool:
+    """Whether a map reports its items' progress: a top-level map always, and a map nested in another map's item
+    when it dispatches to workers itself (e.g. the 240 trials of each policy of ``eval_controls``: minutes per
+    item); a map inside a loop body, or a serial one inside an item, stays quiet (one line per cycle or item)."""
+    if in_loop:
+        return False
+    return outer_index is None or executor != "serial"
+
+
 class _MapStep:
     def __init__(self, name: str, node: MapNode, path: str, scope: Scope, opts: Options, stats: Stats,
                  in_loop: bool) -> None:
@@ -378,8 +387,9 @@ class _MapStep:
         # a map nested in another map's body runs serially inside that item's worker unless it names an executor
         ex = get_executor(self.executor or (self.opts.executor if sc.index is None else "serial"), self.workers)
         log.info("map %s: %d items on executor %s", self.path, len(tasks), ex.name)
-        top = not self.in_loop and sc.index is None
-        wrap = (lambda it, n: progress(it, total=n, desc=f"map {self.path}", log=log)) if top else None
+        desc = f"map {self.path}" + ("" if sc.index is None else f" (item {sc.index})")
+        shown = shows_progress(self.in_loop, sc.index, ex.name)
+        wrap = (lambda it, n: progress(it, total=n, desc=desc, log=log)) if shown else None
         results = ex.map(BodyWorker, payload, tasks, wrap)
         outs: dict[str, list[Any]] = {k: [] for k in self.node.out}
         metrics = []

@@ -192,3 +192,12 @@ def test_bad_input_from_a_top_level_stage_is_reported_as_bad_input(tmp_path):
     with pytest.raises(StageFailed) as err:
         p.run(seed=0, run_dir=tmp_path / "run")
     assert err.value.bad_input and err.value.node == "r"
+
+
+def test_a_nested_map_that_dispatches_to_workers_reports_progress():
+    from brickcraft.engine.runner import shows_progress
+
+    assert shows_progress(False, None, "serial")  # top level
+    assert shows_progress(False, 3, "process") and shows_progress(False, 0, "ray")  # nested, own workers
+    assert not shows_progress(False, 3, "serial")  # nested, run inline in the item: the outer map reports
+    assert not shows_progress(True, None, "process")  # inside a loop body: once per cycle would flood the log
