@@ -102,12 +102,14 @@ class _Search:
         return None
 
     def why_blocked(self, b: int, placed: int) -> str:
+        """``fingers closing along x hit b2, along y hit b4``: the placed bricks that block each axis of ``b``."""
         ids = self.s.bricks
         parts = [f"along {a} hit " + " ".join(ids[c].id for c in range(self.n) if (m & placed) >> c & 1)
                  for a, m in self.grasps[b]]
         return ("fingers closing " + ", ".join(parts)) if parts else "no grasp fits: wider than the opened gripper"
 
     def stable(self, mask: int) -> bool:
+        """The stability LP's verdict on the bricks of ``mask`` (memoised)."""
         hit = self.stable_memo.get(mask)
         if hit is None:
             sub = Structure(tuple(self.s.bricks[i] for i in range(self.n) if mask >> i & 1), self.s.baseplate,
@@ -117,6 +119,7 @@ class _Search:
         return hit
 
     def dfs(self, placed: int, out: list[tuple[int, str]]) -> bool:
+        """Extend ``placed`` to the whole design; on success ``out`` holds (brick, axis) in build order."""
         full = (1 << self.n) - 1
         if placed == full:
             return True

@@ -110,9 +110,10 @@ def test_sizes_cover_the_tier_ranges():
 
 
 def test_tier4_is_fast():
-    t0 = time.perf_counter()
+    # CPU time, not wall time: on a machine shared with a training job a niced run gets a few % of a core
+    t0 = time.process_time()
     generate_tier(4, 99, 25)
-    assert time.perf_counter() - t0 < 15.0
+    assert time.process_time() - t0 < 15.0
 
 
 def test_checker_names_broken_designs():
