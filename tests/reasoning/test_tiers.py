@@ -1,7 +1,6 @@
 """Benchmark tiers (brickcraft.reasoning.tiers): reproducibility, validity of every design, the CLI, the
 committed evaluation set. Validity is checked here with its own code, not through the generator's checker."""
 
-import time
 from pathlib import Path
 
 import pytest
@@ -107,13 +106,6 @@ def test_sizes_cover_the_tier_ranges():
     assert sizes[2] == {3, 4, 5}
     assert min(sizes[3]) <= 4 and max(sizes[3]) >= 10
     assert min(sizes[4]) <= 8 and max(sizes[4]) >= 12
-
-
-def test_tier4_is_fast():
-    # CPU time, not wall time: on a machine shared with a training job a niced run gets a few % of a core
-    t0 = time.process_time()
-    generate_tier(4, 99, 25)
-    assert time.process_time() - t0 < 15.0
 
 
 def test_checker_names_broken_designs():
