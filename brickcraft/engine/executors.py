@@ -17,7 +17,7 @@ import socket
 import sys
 import threading
 from concurrent.futures import ProcessPoolExecutor as _Pool
-from typing import Any, Callable, Iterable, Iterator, Sequence
+from typing import Any, Callable, Iterable, Iterator, Mapping, Sequence
 
 from brickcraft.atomic import pid_alive
 
@@ -166,10 +166,25 @@ class _RayActor:
         return self.worker(task)
 
 
+def ray_init_kwargs(n_cpus: int, env: Mapping[str, str] | None = None) -> dict[str, Any]:
+    """The ``ray.init`` arguments: with ``RAY_ADDRESS`` set (``auto``, ``host:port``, ``ray://host:10001``),
+    connect to that running cluster, whose nodes bring their own CPUs and their own install of the project (Ray
+    refuses ``num_cpus`` there, and this machine's ``sys.path`` means nothing on another node); otherwise start
+    a local runtime of ``n_cpus`` with this interpreter's path."""
+    env = os.environ if env is None else env
+    common = {"include_dashboard": False, "log_to_driver": False, "configure_logging": False}
+    address = env.get("RAY_ADDRESS", "").strip()
+    if address:
+        return {"address": address, **common}
+    path = os.pathsep.join(p for p in sys.path if p)
+    return {"num_cpus": n_cpus, "runtime_env": {"env_vars": {"PYTHONPATH": path}}, **common}
+
+
 class RayExecutor(Executor):
-    """Ray actors (one per worker) on a local runtime started with ``ray.init(num_cpus=workers)`` when none is
-    running. Needs the optional extra: ``pip install -e .[ray]``. Actors on this machine exit when the driver
-    does."""
+    """Ray actors (one per worker). Without ``RAY_ADDRESS`` on a local runtime started with
+    ``ray.init(num_cpus=workers)`` when none is running; with it, on that running cluster (every node with the
+    project installed at the same commit; :func:`ray_init_kwargs`). Needs the optional extra:
+    ``pip install -e .[ray]``. Actors on this machine exit when the driver does."""
 
     name = "ray"
 
@@ -183,9 +198,7 @@ class RayExecutor(Executor):
             raise RuntimeError("executor 'ray' needs Ray: pip install -e '.[ray]'") from exc
         n = self.n_workers(len(tasks))
         if not ray.is_initialized():
-            path = os.pathsep.join(p for p in sys.path if p)
-            ray.init(num_cpus=max(n, self.workers or 0), include_dashboard=False, log_to_driver=False,
-                     configure_logging=False, runtime_env={"env_vars": {"PYTHONPATH": path}})
+            ray.init(**ray_init_kwargs(max(n, self.workers or 0)))
         actor_cls = ray.remote(num_cpus=1)(_RayActor)
         driver = (socket.gethostname(), os.getpid())
         actors = [actor_cls.remote(make_worker, payload, driver) for _ in range(n)]

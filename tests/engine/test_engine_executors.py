@@ -57,6 +57,18 @@ def test_ray_identical(tmp_path):
         ray.shutdown()
 
 
+def test_ray_connects_to_a_running_cluster_when_told_where():
+    from brickcraft.engine.executors import ray_init_kwargs
+
+    local = ray_init_kwargs(4, env={})
+    assert local["num_cpus"] == 4 and "address" not in local
+    assert next(p for p in sys.path if p) in local["runtime_env"]["env_vars"]["PYTHONPATH"]
+    cluster = ray_init_kwargs(4, env={"RAY_ADDRESS": "ray://head:10001"})
+    # a cluster brings its own CPUs and installs: no num_cpus (Ray refuses it there), no local path
+    assert cluster["address"] == "ray://head:10001"
+    assert "num_cpus" not in cluster and "runtime_env" not in cluster
+
+
 # --- workers die with their parent ---------------------------------------------------------------------------------
 _HERE = Path(__file__).resolve().parent
 
