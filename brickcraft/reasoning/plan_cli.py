@@ -195,6 +195,35 @@ def design_files(paths: list[str]) -> list[Path]:
     return out
 
 
+#: the keys of a reasoning option file that ``--skills FILE`` takes (the stage's own keys are not the planner's)
+SKILL_FILE_KEYS = ("skills", "taus", "reach", "prefer_taus")
+_STAGE_ONLY_KEYS = ("_stage_", "write_files", "pictures", "grasp_axis", "grasp_choice", "camera_anchor")
+
+
+def _skill_options(spec: str) -> dict:
+    """PlannerConfig keys of ``--skills``: a named set, or the skill keys of a reasoning option YAML."""
+    if spec in ("paper", "general", "reach"):
+        return {"skills": spec}
+    if not spec.endswith((".yaml", ".yml")):
+        raise _BadInput(f"unknown skill set {spec!r}; known: paper, general, reach, or a reasoning option .yaml")
+    import yaml
+
+    try:
+        m = yaml.safe_load(Path(spec).read_text())
+    except OSError as exc:
+        raise _BadInput(f"--skills {spec}: cannot read it ({exc.strerror})") from None
+    except yaml.YAMLError as exc:
+        raise _BadInput(f"--skills {spec}: not YAML ({str(exc).splitlines()[0]})") from None
+    if not isinstance(m, dict) or "taus" not in m:
+        raise _BadInput(f"--skills {spec}: a reasoning option with a 'taus' list is needed")
+    bad = sorted(set(m) - set(SKILL_FILE_KEYS) - set(_STAGE_ONLY_KEYS))
+    if bad:
+        raise _BadInput(f"--skills {spec}: unknown keys {bad}; a skill file has {', '.join(SKILL_FILE_KEYS)}")
+    out = {k: m[k] for k in SKILL_FILE_KEYS if k in m}
+    out.setdefault("skills", "custom")
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the ``plan`` command; returns the exit code."""
     p = _Parser(prog="brickcraft plan", description="Plan the assembly of brick designs: one file, several, or "
@@ -203,8 +232,9 @@ def main(argv: list[str] | None = None) -> int:
                        "that does not load, or an --out folder that holds files this command did not write).")
     p.add_argument("design", nargs="+", help="design files (.yaml/.yml incl. WorkBenchMark tasks, .ldr/.mpd, .txt "
                    "BrickGPT, .json StableLego) or folders of them")
-    p.add_argument("--skills", default="paper", help="skill set: paper (default), general, or reach (general plus "
-                   "references a few studs away)")
+    p.add_argument("--skills", default="paper", help="skill set: paper (default), general, reach (general plus "
+                   "references a few studs away), or a reasoning option file with its taus (e.g. "
+                   "stages/reasoning/t_general.yaml)")
     p.add_argument("--out", default=None, help="folder for plan.json, manual.ldr and pictures (several designs: one "
                    "sub-folder per design): new, empty or an earlier plan output; replaced as a whole once every "
                    "file is written")
@@ -216,9 +246,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--quiet", action="store_true", help="several designs: one line per design, no plan tables")
     try:
         args = p.parse_args(sys.argv[1:] if argv is None else argv)
-        if args.skills not in ("paper", "general", "reach"):
-            raise _BadInput(f"unknown skill set {args.skills!r}; known: paper, general, reach")
-        config = PlannerConfig(skills=args.skills, grasp_choice=args.grasp, **{c: False for c in args.disable})
+        config = PlannerConfig(**_skill_options(args.skills), grasp_choice=args.grasp,
+                               **{c: False for c in args.disable})
         files = design_files(args.design)
         batch = len(files) > 1
         outs = [Path(args.out) / f.stem if batch else Path(args.out) for f in files] if args.out else []

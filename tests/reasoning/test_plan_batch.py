@@ -58,3 +58,21 @@ def test_the_fixed_grasp_reproduces_the_old_deadlock(tmp_path, capsys):
     assert main([str(pair), "--skills", "general", "--grasp", "fixed"]) == 1
     assert main([str(pair), "--skills", "general"]) == 0
     assert " x " in capsys.readouterr().out  # the table's grasp column
+
+
+def test_a_skill_file_gives_the_planner_its_taus(tmp_path, capsys):
+    gap = tmp_path / "gap.yaml"  # b2 two studs beside b1: a tau no named set but reach has
+    gap.write_text("name: gap\nbricks:\n  - {id: b1, type: duplo_2x2, pos: [0, 0, 0]}\n"
+                   "  - {id: b2, type: duplo_2x2, pos: [4, 0, 0]}\n")
+    assert main([str(gap), "--skills", "general", "--quiet"]) == 1
+    skills = tmp_path / "t.yaml"
+    skills.write_text("_stage_: reasoning.dfs\nskills: t_test\nreach: 6\ntaus:\n  - [4, 0, 0, 0, 0, 0]\n"
+                      "pictures: false\n")
+    capsys.readouterr()
+    assert main([str(gap), "--skills", str(skills), "--quiet", "--no-pictures"]) == 0
+    assert "planned" in capsys.readouterr().out
+    skills.write_text("skills: t_test\ntaus: [[4, 0, 0, 0, 0, 0]]\nspeed: 3\n")
+    assert main([str(gap), "--skills", str(skills)]) == 2
+    assert "unknown keys ['speed']" in capsys.readouterr().err
+    assert main([str(gap), "--skills", "castle"]) == 2
+    assert "unknown skill set 'castle'" in capsys.readouterr().err
