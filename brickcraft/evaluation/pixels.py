@@ -37,7 +37,8 @@ def eval_post_warps(segmenter: str = "unet", n: int = 200, seed: int = 7, checkp
     segmenter); ``added_ious``: also report these ``added_iou`` thresholds (keys ``<warp>@<threshold>``).
     Each warp is reported with the default ranking check (key ``<warp>``, ``post_rank`` on) and without it
     (``<warp>/norank``, the rule before); ``rank_margins``: also these ``post_rank_margin`` values
-    (``<warp>/rank<margin>``).
+    (``<warp>/rank<margin>``). The default rule ranks by depth where the silhouette cannot see the added brick
+    (``post_depth: fallback``); ``<warp>/nodepth`` is the rule without depth.
     """
     import dataclasses
 
@@ -60,6 +61,8 @@ def eval_post_warps(segmenter: str = "unet", n: int = 200, seed: int = 7, checkp
     for m in rank_margins:
         for w in POST_WARPS:
             variants[f"{w}/rank{m:g}"] = (w, dataclasses.replace(cfg, post_rank_margin=float(m)))
+    for w in POST_WARPS:
+        variants[f"{w}/nodepth"] = (w, dataclasses.replace(cfg, post_depth="off"))
     for a in added_ious:
         for w in POST_WARPS:
             variants[f"{w}@{a:g}"] = (w, dataclasses.replace(cfg, added_iou=float(a)))
@@ -71,7 +74,7 @@ def eval_post_warps(segmenter: str = "unet", n: int = 200, seed: int = 7, checkp
             _, g = check_precondition(case.reference, seg(case.before), None, cfg)
             m1 = seg(case.after)
             for w, (warp, vcfg) in variants.items():
-                ok = visual_postcondition(case.reference, m1, g, vcfg, warp).ok
+                ok = visual_postcondition(case.reference, m1, g, vcfg, warp, depth_m=case.after.depth_m).ok
                 c = counts[w]
                 by_kind[w].setdefault(case.kind, []).append(int(ok))
                 c["right" if case.right else "wrong"] += 1

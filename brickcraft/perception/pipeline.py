@@ -34,7 +34,7 @@ from brickcraft.perception.alignment import AlignConfig, align_reference
 from brickcraft.perception.render import ReferenceRenderer, RenderConfig
 from brickcraft.perception.sheet import save_png, step_sheet
 from brickcraft.perception.types import Condition, EntityMasks, Grounding, SituatedManual, VisualReference
-from brickcraft.perception.verification import VerifyConfig, check_postcondition, rank_placement
+from brickcraft.perception.verification import VerifyConfig, check_postcondition, rank_with_depth
 from brickcraft.reasoning.plan import PlanStep
 from brickcraft.sim.camera import Frame
 
@@ -69,22 +69,25 @@ POST_WARPS = ("step", "after", "either")
 
 def visual_postcondition(ref: VisualReference, observed: EntityMasks, grounding: Grounding,
                          cfg: VerifyConfig | None = None, post_warp: str = "step",
-                         align_cfg: AlignConfig | None = None) -> Condition:
+                         align_cfg: AlignConfig | None = None, depth_m: np.ndarray | None = None) -> Condition:
     """The visual post-condition with the warp chosen by ``post_warp`` (see :class:`VisualOptions`).
 
     ``after`` / ``either`` re-align the rendered after-structure onto the observed structure (gripper and held
     brick ignored): the step's grounding was fitted to the structure *before* the step, and its warp errs by a
-    few pixels at a new layer when the real camera differs from the nominal one (parallax).
+    few pixels at a new layer when the real camera differs from the nominal one (parallax). ``depth_m``: the
+    observed workspace depth for the depth checks (``cfg.post_depth``), always with the step's warp.
     """
     if post_warp not in POST_WARPS:
         raise ValueError(f"post_warp must be one of {', '.join(POST_WARPS)}, got {post_warp!r}")
     cfg = cfg or VerifyConfig()
-    first = check_postcondition(ref, observed, grounding, cfg) if post_warp != "after" else None
+    first = check_postcondition(ref, observed, grounding, cfg, depth_m=depth_m) if post_warp != "after" \
+        else None
     if post_warp == "step" or (first is not None and first.ok):
         return first
     g2 = align_reference(ref.mask_str_after, ref.mask_tgt_after, observed.structure,
                          ignore=observed.gripper | observed.target, cfg=align_cfg)
-    second = check_postcondition(ref, observed, g2, cfg, rank=False)
+    second = check_postcondition(ref, observed, g2, cfg, rank=False, depth_m=depth_m,
+                                 rank_warp=grounding.warp if grounding.ok else g2.warp)
     second.details["warp"] = "after"
     if not g2.ok:
         second = Condition(False, second.score, f"after-state not grounded ({g2.reason})", second.details)
@@ -92,12 +95,14 @@ def visual_postcondition(ref: VisualReference, observed: EntityMasks, grounding:
         # Rank with the step's warp: the after warp is fitted to the designed after-state and absorbs a
         # one-stud error (a warp shifted by a stud to fit a wrong brick makes that brick look right). Only an
         # ungrounded step (its warp is the centroid fallback) ranks with the after warp.
-        r_ok, r_det = rank_placement(ref, observed, grounding.warp if grounding.ok else g2.warp, cfg)
+        rw = grounding.warp if grounding.ok else g2.warp
+        use_depth = depth_m is not None and cfg.post_depth != "off"
+        r_ok, r_det, r_reason = rank_with_depth(ref, observed, rw, cfg,
+                                                skip=("missing",) if second.details.get("silhouette_blind") else (),
+                                                depth_m=depth_m if use_depth else None)
         second.details.update(r_det)
         if not r_ok:
-            second = Condition(False, second.score, f"{r_det['rank_best']} fits better "
-                               f"({r_det['rank_best_score']:.2f} > designed {r_det['rank_designed']:.2f} + "
-                               f"{cfg.post_rank_margin:.2f})", second.details)
+            second = Condition(False, second.score, r_reason, second.details)
     if first is not None and not second.ok:
         return Condition(False, max(first.score, second.score), f"step warp: {first.reason}; after warp: "
                          f"{second.reason}", {"step": first.details, "after": second.details})
@@ -121,7 +126,8 @@ class PhasePorts:
 #: only the ports the stage declares) and it gives the needed outputs. ``tracking``: ``state`` is the stage's
 #: own tracker state (None on the step's first frame), ``segmenter`` the loop's segmentation phase as
 #: ``rgb -> EntityMasks``; ``verification``: ``mode`` is ``pre`` or ``post``, ``alignment`` the alignment
-#: phase's settings when it is ECC (for a fresh alignment of the after-state).
+#: phase's settings when it is ECC (for a fresh alignment of the after-state), ``depth_m`` the frame's
+#: float32[H,W] workspace depth (metres along the view axis; the post-condition's depth ranking).
 PHASES: dict[str, PhasePorts] = {
     "segmentation": PhasePorts({"frame": Frame, "ids": dict}, {"masks": EntityMasks}),
     "alignment": PhasePorts({"reference": VisualReference, "masks": EntityMasks}, {"grounding": Grounding}),
@@ -129,7 +135,8 @@ PHASES: dict[str, PhasePorts] = {
                             "ids": dict, "segmenter": Any}, {"masks": EntityMasks, "state": Any}),
     "overlay": PhasePorts({"frame": Frame, "masks": EntityMasks}, {"manual": SituatedManual}),
     "verification": PhasePorts({"reference": VisualReference, "masks": EntityMasks, "grounding": Grounding,
-                                "mode": str, "alignment": AlignConfig, "step": PlanStep, "engaged": dict},
+                                "mode": str, "alignment": AlignConfig, "step": PlanStep, "engaged": dict,
+                                "depth_m": np.ndarray},
                                {"condition": Condition}),
 }
 
@@ -322,8 +329,10 @@ class PerceptionPipeline:
     def _verify(self, mode: str, step, ref: VisualReference, masks: EntityMasks | None,
                 grounding: Grounding) -> Condition:
         align = self.phases["alignment"].config
+        depth = getattr(self._frame, "depth_m", None)
         return self._offer("verification", mode=mode, step=step, reference=ref, masks=masks, grounding=grounding,
-                           alignment=align if isinstance(align, AlignConfig) else None)["condition"]
+                           alignment=align if isinstance(align, AlignConfig) else None,
+                           depth_m=depth)["condition"]
 
     def _track(self, frame, grounding: Grounding | None = None, masks: EntityMasks | None = None) -> EntityMasks:
         """Track the masks into ``frame`` (the step's first frame: ``grounding`` and ``masks`` given, new state)."""

@@ -14,6 +14,7 @@ from typing import Any, Iterable
 import numpy as np
 
 from brickcraft.bricks.model import Brick, Structure
+from brickcraft.perception.depth_check import height_map_m
 from brickcraft.perception.types import VisualReference
 from brickcraft.sim.camera import CameraModel, Frame, Lighting, nominal_workspace_camera
 from brickcraft.sim.geometry import (NOMINAL_OFFSET_STUDS, PLATE_ORIGIN_M, PLATE_STUDS, PLATE_THICKNESS_M,
@@ -255,10 +256,14 @@ class ReferenceRenderer:
         mask_ref = frame.seg == ids[ref_brick.id] if ref_brick is not None and ref_brick.id in ids \
             else np.zeros(frame.seg.shape, dtype=bool)
         vr = VisualReference(rgb=frame.rgb, mask_str=mask_str, mask_ref=mask_ref, step_id=step_id,
-                             brick_masks={bid: frame.seg == body for bid, body in ids.items()})
+                             brick_masks={bid: frame.seg == body for bid, body in ids.items()},
+                             height_str=height_map_m(frame.depth_m, cam),
+                             depth_str=np.asarray(frame.depth_m, np.float32))
         if after is not None:
             f2, ids2 = self._render_structure(after, cam, offset_studs)
             vr.rgb_after = f2.rgb
+            vr.height_after = height_map_m(f2.depth_m, cam)
+            vr.depth_after = np.asarray(f2.depth_m, np.float32)
             vr.mask_str_after = f2.mask_of(ids2.values()) if ids2 else np.zeros(f2.seg.shape, dtype=bool)
             tb = _brick_of(after, tgt)
             if tb is None:
@@ -271,6 +276,7 @@ class ReferenceRenderer:
                     moved = tb.moved((tb.pos[0] + int(dx), tb.pos[1] + int(dy), tb.pos[2]))
                     f3, ids3 = self._render_structure(rest.with_brick(moved), cam, offset_studs)
                     vr.alt_after[str(name)] = (f3.mask_of(ids3.values()), f3.seg == ids3[moved.id])
+                    vr.alt_depth[str(name)] = np.asarray(f3.depth_m, np.float32)
         return vr
 
     def render_plan_step(self, step: Any, camera: CameraModel | None = None,

@@ -93,6 +93,7 @@ class Scene:
         body_of: brick id -> body uid (structure bricks).
         robot_body: the robot's body uid.
         target: the held brick (None if nothing is held) and its body uid.
+        depth_m: the view's depth (metres), as the camera gives it.
     """
 
     rgb: np.ndarray
@@ -105,6 +106,8 @@ class Scene:
     robot_body: int = -1
     target: Brick | None = None
     target_body: int = -1
+    #: float32[H,W] the view's depth (metres along the view axis), as the world's RGB-D camera gives it
+    depth_m: np.ndarray | None = None
 
 
 def random_lighting(rng: np.random.Generator) -> Lighting:
@@ -250,7 +253,7 @@ class SceneGenerator:
             labels[seg == tgt_body] = LABEL_TARGET
         return Scene(rgb=frame.rgb, labels=labels, seg=seg, camera=camera, structure=structure,
                      offset_studs=tuple(offset_studs), body_of=body_of, robot_body=w.robot.body, target=held,
-                     target_body=tgt_body)
+                     target_body=tgt_body, depth_m=frame.depth_m)
 
 
 def generate_dataset(n: int, seed: int, cfg: SceneConfig | None = None) -> tuple[np.ndarray, np.ndarray]:

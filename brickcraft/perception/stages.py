@@ -11,6 +11,8 @@ import dataclasses
 from dataclasses import dataclass, field, fields
 from typing import Any, Mapping
 
+import numpy as np
+
 from brickcraft.engine.calls import StageCall, fitting, resolve_call
 from brickcraft.engine.codec import register_dataclasses
 from brickcraft.engine.errors import ConfigKeyError
@@ -307,16 +309,17 @@ class VisualVerificationStage(Stage):
     rule ``post_warp``. ``mode`` (input) overrides the config's; ``alignment``: the settings of the after-state
     re-alignment (default: AlignConfig's)."""
 
-    version = "2"  # 2: the post-condition follows post_warp (default either), as the pipeline's
+    version = "3"  # 3: the depth ranking (post_depth); 2: the post-condition follows post_warp
     seeded = False
     inputs = {"reference": VisualReference, "masks": EntityMasks, "grounding": Grounding, "mode": str,
-              "alignment": AlignConfig}
-    optional_inputs = frozenset({"grounding", "mode", "alignment"})
+              "alignment": AlignConfig, "depth_m": np.ndarray}
+    optional_inputs = frozenset({"grounding", "mode", "alignment", "depth_m"})
     outputs = {"condition": Condition}
     Config = VisualOptions
 
     def run(self, ctx: Any, reference: VisualReference, masks: EntityMasks, grounding: Grounding | None = None,
-            mode: str | None = None, alignment: AlignConfig | None = None) -> dict[str, Any]:
+            mode: str | None = None, alignment: AlignConfig | None = None,
+            depth_m: np.ndarray | None = None) -> dict[str, Any]:
         c = self.config
         vc = verify_config(c)
         mode = mode or c.mode
@@ -325,7 +328,7 @@ class VisualVerificationStage(Stage):
         elif mode == "post":
             if grounding is None:
                 _, grounding = check_precondition(reference, masks, None, vc)
-            cond = visual_postcondition(reference, masks, grounding, vc, c.post_warp, alignment)
+            cond = visual_postcondition(reference, masks, grounding, vc, c.post_warp, alignment, depth_m)
         else:
             raise ValueError(f"verification.visual: mode must be 'pre' or 'post', got {mode!r}")
         return {"condition": cond}

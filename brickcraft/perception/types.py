@@ -125,6 +125,12 @@ class VisualReference:
         alt_after: misplacement name (``x+1``, ``y-1``, ...) -> (mask_str_after, mask_tgt_after) of the after-state
             with the target moved by that many studs: the post-condition's ranking check (the designed pose
             must fit the observation about as well as the best of these).
+        height_str: float32[H,W] height (world z, m) of every pixel of the before-render (NaN: nothing hit);
+            None when not rendered (a reference pickled before heights existed).
+        height_after: float32[H,W] the same of the after-render (the post-condition's depth check,
+            :mod:`brickcraft.perception.depth_check`).
+        depth_str, depth_after: float32[H,W] the renders' depth (m along the view axis).
+        alt_depth: misplacement name -> float32[H,W] depth of that after-state (the depth ranking along y).
     """
 
     rgb: np.ndarray
@@ -136,6 +142,11 @@ class VisualReference:
     step_id: int | str = 0
     brick_masks: dict[str, np.ndarray] = field(default_factory=dict)
     alt_after: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
+    height_str: np.ndarray | None = None
+    height_after: np.ndarray | None = None
+    depth_str: np.ndarray | None = None
+    depth_after: np.ndarray | None = None
+    alt_depth: dict[str, np.ndarray] = field(default_factory=dict)
 
 
 @dataclass

@@ -23,6 +23,8 @@ import numpy as np
 
 from brickcraft.bricks.model import Structure
 from brickcraft.perception.alignment import AlignConfig, align_reference, warp_mask
+from brickcraft.perception.depth_check import (DEPTH_MODES, DepthCheckConfig, added_height_check, observed_height_m,
+                                               rank_depth)
 from brickcraft.perception.types import Condition, EntityMasks, Grounding, VisualReference, iou
 
 
@@ -59,6 +61,16 @@ class VerifyConfig:
         post_rank_score: ``corr`` (normalized cross-correlation of the Gaussian-blurred masks, sigma
             ``post_rank_blur_px``; less sensitive to single-pixel segmentation noise) or ``iou`` (binary IoU).
         post_rank_blur_px: the blur of ``corr``.
+        post_depth: where the post-condition uses the observed depth (needs it): ``off``; ``fallback``
+            (default): where the silhouette cannot see the added brick (its pixels outside the before-structure
+            are under ``depth_fallback_frac`` of its visible pixels: a brick stacked where the structure already
+            covered the image), the added-brick IoU and its coverage give way to
+            :func:`~brickcraft.perception.depth_check.added_height_check` (a surface at the target's top height
+            where the after-render has one), and the silhouette ranking leaves out the missing-target candidate
+            (it judges the one-stud misplacements only).
+        depth_fallback_frac: see ``post_depth``.
+        depth_min_frac: the depth check accepts when at least this fraction of the top surface the after-render
+            adds is observed.
     """
 
     pre_iou: float = 0.75
@@ -77,11 +89,17 @@ class VerifyConfig:
     post_rank_window_px: int = 2
     post_rank_score: str = "corr"
     post_rank_blur_px: float = 1.0
+    post_depth: str = "fallback"
+    depth_fallback_frac: float = 0.5
+    depth_min_frac: float = 0.5
 
     def __post_init__(self) -> None:
         if self.post_rank_score not in RANK_SCORES:
             raise ValueError(f"verification: post_rank_score must be one of {', '.join(RANK_SCORES)}, got "
                              f"{self.post_rank_score!r}")
+        if self.post_depth not in DEPTH_MODES:
+            raise ValueError(f"verification: post_depth must be one of {', '.join(DEPTH_MODES)}, got "
+                             f"{self.post_depth!r}")
 
 
 def _dilate(mask: np.ndarray, px: int) -> np.ndarray:
@@ -161,7 +179,7 @@ def check_precondition(ref: VisualReference, observed: EntityMasks, grounding: G
 
 
 def rank_placement(ref: VisualReference, observed: EntityMasks, warp: np.ndarray,
-                   cfg: VerifyConfig | None = None) -> tuple[bool, dict]:
+                   cfg: VerifyConfig | None = None, skip: tuple[str, ...] = ()) -> tuple[bool, dict]:
     """Does the designed after-state explain the observation near the target about as well as any misplacement?
 
     Every candidate (the designed after-state, each ``ref.alt_after`` misplacement, and the before-state =
@@ -169,8 +187,9 @@ def rank_placement(ref: VisualReference, observed: EntityMasks, warp: np.ndarray
     the observed structure inside a window (the union of all candidates' warped target masks, dilated by
     ``post_rank_window_px``), gripper and held-brick pixels left out: ``corr`` = normalized cross-correlation of
     the blurred masks, ``iou`` = IoU. Accept when the designed score is at least the best other score minus
-    ``post_rank_margin``. Without rendered alternatives it accepts (``details`` say so). Returns (ok, details)
-    with the scores and the best alternative.
+    ``post_rank_margin``. Without rendered alternatives it accepts (``details`` say so). ``skip``: candidates
+    left out (``missing`` where the silhouette cannot see the added brick). Returns (ok, details) with the
+    scores and the best alternative.
     """
     cfg = cfg or VerifyConfig()
     if not getattr(ref, "alt_after", None):  # also a VisualReference pickled before alt_after existed
@@ -182,6 +201,8 @@ def rank_placement(ref: VisualReference, observed: EntityMasks, warp: np.ndarray
         win |= warp_mask(mt, warp, shape)
     win = _dilate(win, cfg.post_rank_window_px)
     cands["missing"] = (ref.mask_str, None)
+    for k in skip:
+        cands.pop(k, None)
     valid = ~_dilate(observed.gripper | observed.target, cfg.ignore_dilate_px)
     if cfg.post_rank_score == "iou":
         obs = observed.structure & win
@@ -211,14 +232,46 @@ def rank_placement(ref: VisualReference, observed: EntityMasks, warp: np.ndarray
                       "rank_scores": scores}
 
 
+#: the misplacements the depth ranking judges: one stud along y, the camera's depth direction, where the
+#: silhouette moves by 1-2 px only
+DEPTH_RANKED = ("y+1", "y-1")
+
+
+def rank_with_depth(ref: VisualReference, observed: EntityMasks, warp: np.ndarray, cfg: VerifyConfig,
+                    skip: tuple[str, ...] = (), depth_m: np.ndarray | None = None,
+                    depth_warp: np.ndarray | None = None) -> tuple[bool, dict, str]:
+    """The ranking check (:func:`rank_placement`), with the observed depth judging the misplacements along y
+    (:func:`~brickcraft.perception.depth_check.rank_depth`) when given: depth overturns the silhouette's "y±1
+    fits better" when it finds the designed pose nearer, and rejects a step the silhouette accepted when a y±1
+    render explains the depth better. Returns (ok, details, reason)."""
+    r_ok, r_det = rank_placement(ref, observed, warp, cfg, skip=skip)
+    reason = "" if r_ok else (f"{r_det['rank_best']} fits better ({r_det['rank_best_score']:.2f} > designed "
+                              f"{r_det['rank_designed']:.2f} + {cfg.post_rank_margin:.2f})")
+    if depth_m is None or ref.depth_after is None:
+        return r_ok, r_det, reason
+    d_ok, d_det = rank_depth(ref, observed, depth_m, warp if depth_warp is None else depth_warp, DEPTH_RANKED)
+    r_det.update(d_det)
+    if not r_ok and r_det.get("rank_best") in DEPTH_RANKED and d_ok is True:
+        r_det["rank_overturned_by_depth"] = True
+        return True, r_det, ""
+    if r_ok and d_ok is False:
+        return False, r_det, (f"depth: {d_det['depth_rank_best']} explains {d_det['depth_rank_best_frac']:.0%} of "
+                              f"the pixels where its depth differs from the design's")
+    return r_ok, r_det, reason
+
+
 def check_postcondition(ref: VisualReference, observed: EntityMasks, grounding: Grounding,
-                        cfg: VerifyConfig | None = None, rank: bool | None = None) -> Condition:
+                        cfg: VerifyConfig | None = None, rank: bool | None = None,
+                        depth_m: np.ndarray | None = None, rank_warp: np.ndarray | None = None) -> Condition:
     """Does the observation after the skill match the rendered assembled state?
 
     Checks: whole-structure IoU >= ``post_iou``; added-region IoU >= ``added_iou``; target coverage >=
     ``cover_min``; unexplained observed structure pixels <= ``extra_max_frac`` of a brick; with ``post_rank``,
     the designed pose fits at least as well as every rendered misplacement (:func:`rank_placement`, with this
-    grounding's warp).
+    grounding's warp). With ``cfg.post_depth: fallback`` and ``height_m``, a step these reject only by the
+    added brick's IoU, coverage or ranking while the silhouette cannot see that brick (``depth_fallback_frac``)
+    is judged again: :func:`~brickcraft.perception.depth_check.added_height_check` and the ranking without the
+    missing candidate.
 
     Args:
         ref: the step's reference (needs ``mask_str_after`` and ``mask_tgt_after``).
@@ -226,6 +279,10 @@ def check_postcondition(ref: VisualReference, observed: EntityMasks, grounding: 
         grounding: the step's grounding (its warp maps rendered to observed pixels).
         cfg: thresholds.
         rank: run the ranking check (None: ``cfg.post_rank``).
+        depth_m: float32[H,W] the observed workspace depth (m along the view axis) for ``cfg.post_depth``;
+            None: the silhouette alone.
+        rank_warp: the warp of the depth checks (default: ``grounding``'s; the caller passes the step's warp
+            when ``grounding`` is a fresh alignment of the after-state).
     """
     cfg = cfg or VerifyConfig()
     if ref.mask_str_after is None or ref.mask_tgt_after is None:
@@ -242,8 +299,16 @@ def check_postcondition(ref: VisualReference, observed: EntityMasks, grounding: 
     cov = _coverage(exp_tgt, observed.structure, valid, cfg.min_brick_px)
     extra = _extra_px(exp_after, observed.structure, valid, cfg.extra_margin_px)
     extra_max = cfg.extra_max_frac * _brick_px(ref)
+    n_tgt = int(np.count_nonzero(exp_tgt & valid))
+    n_new = int(np.count_nonzero(exp_tgt & new_region & valid))
+    depth = depth_m is not None and cfg.post_depth != "off" and ref.height_after is not None
+    height_m = observed_height_m(depth_m) if depth else None
+    dw = w if rank_warp is None else rank_warp
+    blind = depth and n_new < cfg.depth_fallback_frac * max(1, n_tgt)
     details = {"iou_structure": s_all, "iou_added": s_add, "target_cover": cov, "extra_px": extra,
-               "extra_max_px": extra_max, "grounded": bool(grounding.ok)}
+               "extra_max_px": extra_max, "grounded": bool(grounding.ok), "target_px": n_tgt, "added_px": n_new,
+               "silhouette_blind": bool(blind)}
+    do_rank = cfg.post_rank if rank is None else rank
     reasons = []
     if s_all < cfg.post_iou:
         reasons.append(f"structure IoU {s_all:.2f} < {cfg.post_iou:.2f}")
@@ -253,12 +318,33 @@ def check_postcondition(ref: VisualReference, observed: EntityMasks, grounding: 
         reasons.append(f"target covered {cov:.2f} < {cfg.cover_min:.2f}")
     if extra > extra_max:
         reasons.append(f"{extra} unexpected structure px > {extra_max:.0f}")
-    if (cfg.post_rank if rank is None else rank) and not reasons:
-        r_ok, r_det = rank_placement(ref, observed, w, cfg)
+    gross = s_all < cfg.post_iou or extra > extra_max  # the structure as a whole is wrong: depth cannot excuse it
+    if do_rank and not reasons:
+        r_ok, r_det, r_reason = rank_with_depth(ref, observed, w, cfg, depth_m=depth_m if depth else None,
+                                                depth_warp=dw)
         details.update(r_det)
         if not r_ok:
-            reasons.append(f"{r_det['rank_best']} fits better ({r_det['rank_best_score']:.2f} > designed "
-                           f"{r_det['rank_designed']:.2f} + {cfg.post_rank_margin:.2f})")
+            reasons.append(r_reason)
+    if reasons and blind and not gross:
+        # The silhouette rejected a brick it cannot see; depth decides whether the brick is there at all, and the
+        # silhouette ranking without the missing candidate still judges a brick moved by a stud (it sticks out).
+        # So depth can only overturn a rejection, never one the silhouette could make.
+        d_ok, d_det = added_height_check(ref, observed, height_m, dw, DepthCheckConfig(min_frac=cfg.depth_min_frac))
+        details.update(d_det)
+        again = []
+        if d_ok is False:
+            again.append(f"depth: {d_det['depth_added_frac']:.0%} of the target's top surface seen "
+                         f"(< {cfg.depth_min_frac:.0%})")
+        elif d_ok is None:
+            again.append(f"depth gives no verdict ({d_det.get('depth', '')})")
+        if do_rank and not again:
+            r_ok, r_det, r_reason = rank_with_depth(ref, observed, w, cfg, skip=("missing",), depth_m=depth_m,
+                                                    depth_warp=dw)
+            details.update({f"blind_{k}": v for k, v in r_det.items()})
+            if not r_ok:
+                again.append(r_reason)
+        details["silhouette_reason"] = "; ".join(reasons)
+        reasons = [f"silhouette: {'; '.join(reasons)}; depth rule: {'; '.join(again)}"] if again else []
     ok = not reasons
     if not grounding.ok:  # the fallback warp was used; the IoUs still decide, the reason says so
         reasons.append(f"step was not grounded ({grounding.reason})")

@@ -18,3 +18,7 @@ post_rank_window_px: 2
 post_rank_score: corr   # corr (blurred-mask correlation) or iou
 post_rank_blur_px: 1.0
 post_warp: either        # post: the step's warp, a fresh alignment of the after-state, or either (docs/pixels.md)
+post_depth: fallback     # post: off | fallback (where the silhouette cannot see the added brick: is there a surface
+                         # at the target top height where the design puts one? perception/depth_check.py)
+depth_fallback_frac: 0.5 # fallback when the added brick's pixels outside the before-structure < this of its pixels
+depth_min_frac: 0.5      # the depth check accepts when this fraction of the top surface the design adds is seen
