@@ -1,17 +1,20 @@
 # The tier evaluation of issue 17: every design of designs/tiers (25 per tier, seed 2026) is planned (reasoning: the
 # reach skill set, grasp-aware) and every planned design built once in a seeded trial world: bricks picked from the
 # pick area by pixels, the assembly policy of the `policy` group, the castle recipe's pixel perception deciding the
-# retries. Per tier: planning success, full-build success (every brick placed) and completion.
+# retries (the colour segmenter; the post-condition's depth check where the silhouette cannot see a stacked brick).
+# Per tier: planning success, full-build success (every brick placed), completion and the visual check's false
+# accept / false reject rates against ground truth.
 #   brickcraft run recipes/eval_tiers.yaml                          # scripted assembly (privileged reference)
 #   brickcraft run recipes/eval_tiers.yaml policy=diffusion         # the committed learned skill
 #   brickcraft run recipes/eval_tiers.yaml executor=ray workers=4   # on Ray workers
 #   brickcraft run recipes/eval_tiers.yaml "designs=[designs/tiers/tier1]" seeds=2
-# metrics.json: planned/<tier>, full_build/<tier>, completion/<tier>, failures/<tier>/<class>, plan_median_ms;
+# metrics.json: planned/<tier>, full_build/<tier>, completion/<tier>, failures/<tier>/<class>, visual/<tier>/...,
+# plan_median_ms;
 # metrics/tier_report.md (with every unplanned design's reason) and metrics/tiers.png.
 defaults:
   - policy: scripted
   - pick: pixels
-  - segmentation: unet
+  - segmentation: color   # classical HSV: on these shapes it beats the U-Net trained on the paper's rows (docs/tiers.md)
   - alignment: ecc
   - tracking: flow
   - overlay: dim

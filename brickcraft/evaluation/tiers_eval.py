@@ -18,6 +18,8 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from brickcraft.evaluation.completion import visual_check_metrics
+
 
 @dataclass
 class PlannedDesign:
@@ -81,35 +83,51 @@ def plan_designs(paths: Sequence[Path], config: Any) -> list[PlannedDesign]:
 
 def tier_metrics(designs: Sequence[PlannedDesign], episodes: Sequence[Any]) -> dict[str, float]:
     """Per tier: ``planned/<tier>``, ``full_build/<tier>`` and ``completion/<tier>`` (over every design: an
-    unplanned one builds nothing), ``designs/<tier>``, ``failures/<tier>/<class>``; plus the same overall and the
-    planning time's median."""
-    by_name = {e.design: e for e in episodes}
+    unplanned one builds nothing; a design built under several seeds counts the mean of its episodes),
+    ``designs/<tier>``, ``failures/<tier>/<class>``, ``episodes/<tier>`` and the visual post-condition's verdicts
+    against ground truth (``visual/<tier>/false_accept_rate`` ... as ``visual_check_metrics``); plus the same
+    overall, the planning time's median and ``privileged`` (1 when a privileged part ran in any episode: the
+    scripted expert, a pose pick)."""
+    by_name: dict[str, list[Any]] = defaultdict(list)
+    for e in episodes:
+        by_name[e.design].append(e)
     groups: dict[str, list[PlannedDesign]] = defaultdict(list)
     for d in designs:
         groups[d.tier].append(d)
     out: dict[str, float] = {"designs": len(designs), "planned": sum(d.planned for d in designs) / max(1, len(designs)),
                              "plan_median_ms": float(np.median([d.plan_s for d in designs]) * 1000) if designs else 0.0}
-    full_all, comp_all = [], []
+    full_all, comp_all, checks_all = [], [], []
     for tier, ds in sorted(groups.items()):
-        full, comp, fails = [], [], Counter()
+        full, comp, fails, checks, n_eps = [], [], Counter(), [], 0
         for d in ds:
-            e = by_name.get(d.name) if d.planned else None
-            full.append(bool(e is not None and e.bricks_placed == e.bricks_total))
-            comp.append(float(e.completion_rate) if e is not None else 0.0)
+            eps = by_name.get(d.name, []) if d.planned else []
+            n_eps += len(eps)
+            full.append(float(np.mean([e.bricks_placed == e.bricks_total for e in eps])) if eps else 0.0)
+            comp.append(float(np.mean([e.completion_rate for e in eps])) if eps else 0.0)
             if not d.planned:
                 fails["planning"] += 1
-            elif e is not None:
+            for e in eps:
                 fails.update({k: v for k, v in e.failures.items() if v})
+                checks += [c for r in getattr(e, "steps", ()) for c in getattr(r, "checks", ())]
         out[f"designs/{tier}"] = len(ds)
+        out[f"episodes/{tier}"] = n_eps
         out[f"planned/{tier}"] = sum(d.planned for d in ds) / len(ds)
         out[f"full_build/{tier}"] = float(np.mean(full))
         out[f"completion/{tier}"] = float(np.mean(comp))
         out.update({f"failures/{tier}/{k}": int(v) for k, v in sorted(fails.items())})
+        out.update({f"visual/{tier}/{k.split('/', 1)[1]}": v for k, v in visual_check_metrics(checks).items()})
         full_all += full
         comp_all += comp
+        checks_all += checks
     out["full_build"] = float(np.mean(full_all)) if full_all else 0.0
     out["completion"] = float(np.mean(comp_all)) if comp_all else 0.0
+    out.update(visual_check_metrics(checks_all))
+    out["privileged"] = int(any(getattr(e, "privileged", 0) for e in episodes))
     return out
+
+
+def _rate(m: dict, key: str) -> str:
+    return f"{m[key]:.1%}" if key in m else "–"
 
 
 def _tiers(m: dict) -> list[str]:
@@ -119,13 +137,17 @@ def _tiers(m: dict) -> list[str]:
 def tier_report_markdown(m: dict, designs: Sequence[PlannedDesign], policy: str = "") -> str:
     """The per-tier table, the failure classes and each unplanned design's reason."""
     lines = [f"# Tier evaluation{' — ' + policy if policy else ''}", "",
-             "| tier | designs | planned | full build | completion | failures |", "|---|---|---|---|---|---|"]
+             "| tier | designs | planned | full build | completion | failures | visual check: false accept / "
+             "false reject |", "|---|---|---|---|---|---|---|"]
     for t in _tiers(m):
         fails = ", ".join(f"{k.rsplit('/', 1)[1]} {v}" for k, v in m.items() if k.startswith(f"failures/{t}/"))
         lines.append(f"| {t} | {m[f'designs/{t}']} | {m[f'planned/{t}']:.0%} | {m[f'full_build/{t}']:.0%} | "
-                     f"{m[f'completion/{t}']:.1%} | {fails or 'none'} |")
+                     f"{m[f'completion/{t}']:.1%} | {fails or 'none'} | "
+                     f"{_rate(m, f'visual/{t}/false_accept_rate')} / {_rate(m, f'visual/{t}/false_reject_rate')} |")
     lines += ["", f"Overall: {m['designs']} designs, planned {m['planned']:.0%}, full build {m['full_build']:.0%}, "
-              f"completion {m['completion']:.1%}; planning time median {m['plan_median_ms']:.1f} ms.", ""]
+              f"completion {m['completion']:.1%}; planning time median {m['plan_median_ms']:.1f} ms"
+              + ("; privileged parts ran (a reference, not a result from observations)." if m.get("privileged")
+                 else "; nothing privileged ran."), ""]
     unplanned = [d for d in designs if not d.planned]
     if unplanned:
         lines += ["## Designs without a plan", ""] + [f"- {d.name} ({d.tier}): {d.reason}" for d in unplanned]

@@ -49,3 +49,24 @@ def test_metrics_count_an_unplanned_design_as_built_nothing(tmp_path):
     assert "| tier1 | 3 | 67% | 33% | 50.0% |" in md and "c (tier1): operability" in md
     plot_tiers(m, tmp_path / "t.png")
     assert (tmp_path / "t.png").stat().st_size > 1000
+
+
+def test_a_design_built_under_several_seeds_counts_the_mean_of_its_episodes():
+    designs = [PlannedDesign("a", "a", "tier2", 2, True)]
+    step = SimpleNamespace(checks=[(True, True), (True, False)])
+    eps = [SimpleNamespace(design="a", bricks_placed=2, bricks_total=2, completion_rate=1.0, failures={},
+                           steps=[step]),
+           SimpleNamespace(design="a", bricks_placed=1, bricks_total=2, completion_rate=0.5,
+                           failures={"perception": 2}, steps=[SimpleNamespace(checks=[(False, True)])])]
+    m = tier_metrics(designs, eps)
+    assert m["episodes/tier2"] == 2
+    assert m["full_build/tier2"] == pytest.approx(0.5) and m["completion/tier2"] == pytest.approx(0.75)
+    assert m["failures/tier2/perception"] == 2
+    # the visual check against ground truth: 1 of 2 correct placements rejected, the 1 failed attempt accepted
+    assert m["visual/tier2/false_reject_rate"] == pytest.approx(0.5)
+    assert m["visual/tier2/false_accept_rate"] == pytest.approx(1.0)
+    assert m["visual/false_reject_rate"] == pytest.approx(0.5)
+    assert "| 100.0% / 50.0% |" in tier_report_markdown(m, designs)
+    assert m["privileged"] == 0 and "nothing privileged ran" in tier_report_markdown(m, designs)
+    eps[1].privileged = 1  # e.g. the scripted expert
+    assert tier_metrics(designs, eps)["privileged"] == 1
