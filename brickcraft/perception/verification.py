@@ -328,7 +328,8 @@ def check_postcondition(ref: VisualReference, observed: EntityMasks, grounding: 
     if reasons and blind and not gross:
         # The silhouette rejected a brick it cannot see; depth decides whether the brick is there at all, and the
         # silhouette ranking without the missing candidate still judges a brick moved by a stud (it sticks out).
-        # So depth can only overturn a rejection, never one the silhouette could make.
+        # So the presence check only overturns rejections the silhouette could not make (the ranking along y by
+        # depth, in rank_with_depth, can also reject).
         d_ok, d_det = added_height_check(ref, observed, height_m, dw, DepthCheckConfig(min_frac=cfg.depth_min_frac))
         details.update(d_det)
         again = []
