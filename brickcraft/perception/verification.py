@@ -302,7 +302,6 @@ def check_postcondition(ref: VisualReference, observed: EntityMasks, grounding: 
     n_tgt = int(np.count_nonzero(exp_tgt & valid))
     n_new = int(np.count_nonzero(exp_tgt & new_region & valid))
     depth = depth_m is not None and cfg.post_depth != "off" and ref.height_after is not None
-    height_m = observed_height_m(depth_m) if depth else None
     dw = w if rank_warp is None else rank_warp
     blind = depth and n_new < cfg.depth_fallback_frac * max(1, n_tgt)
     details = {"iou_structure": s_all, "iou_added": s_add, "target_cover": cov, "extra_px": extra,
@@ -330,7 +329,8 @@ def check_postcondition(ref: VisualReference, observed: EntityMasks, grounding: 
         # silhouette ranking without the missing candidate still judges a brick moved by a stud (it sticks out).
         # So the presence check only overturns rejections the silhouette could not make (the ranking along y by
         # depth, in rank_with_depth, can also reject).
-        d_ok, d_det = added_height_check(ref, observed, height_m, dw, DepthCheckConfig(min_frac=cfg.depth_min_frac))
+        d_ok, d_det = added_height_check(ref, observed, observed_height_m(depth_m), dw,
+                                         DepthCheckConfig(min_frac=cfg.depth_min_frac))
         details.update(d_det)
         again = []
         if d_ok is False:
