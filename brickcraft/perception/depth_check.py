@@ -67,7 +67,8 @@ def observed_height_m(depth_m: np.ndarray) -> np.ndarray:
     return height_map_m(depth_m, nominal_workspace_camera(w, h))
 
 
-def _dilate(mask: np.ndarray, px: int) -> np.ndarray:
+def dilate_mask(mask: np.ndarray, px: int) -> np.ndarray:
+    """``mask: bool[H,W]`` grown by ``px`` pixels (a square structuring element); unchanged for ``px <= 0``."""
     if px <= 0 or not mask.any():
         return mask
     return cv2.dilate(mask.astype(np.uint8), np.ones((2 * px + 1, 2 * px + 1), np.uint8)) > 0
@@ -84,8 +85,8 @@ def added_height_check(ref: VisualReference, observed: EntityMasks, height_obs_m
                        cfg: DepthCheckConfig | None = None) -> tuple[bool | None, dict]:
     """Is there a surface at the target's designed top height where the target should be?
 
-    Counts, in a window around the warped designed target (gripper and held-brick pixels left out), the pixels whose height is
-    in the band of the target's top: observed (less ``offset``, the median observed-minus-rendered height of the
+    Counts, in a window around the warped designed target (gripper and held-brick pixels left out), the pixels
+    whose height is in the band of the target's top: observed (less ``offset``, the median observed-minus-rendered height of the
     structure below next to the target, or of the plate around it), in the before-render and in the
     after-render. A placed brick adds about
     what the after-render adds; a missing one adds nothing. Counting in a window rather than comparing pixel by
@@ -104,19 +105,19 @@ def added_height_check(ref: VisualReference, observed: EntityMasks, height_obs_m
     if top.size == 0:
         return None, {"depth": "the target is not in view"}
     z_top = float(np.percentile(top, 95))
-    grip = _dilate(observed.gripper | observed.target, 2)  # the hand, and a brick still in it, are no evidence
-    win = _dilate(tgt, cfg.window_px) & ~grip
+    grip = dilate_mask(observed.gripper | observed.target, 2)  # the hand, and a brick still in it, are no evidence
+    win = dilate_mask(tgt, cfg.window_px) & ~grip
     h_obs = np.asarray(height_obs_m, dtype=np.float32)
     # the offset from the structure the target stands on where both views show it (the camera's error in height
     # grows with a point's height, so the plate alone misjudges a tower's top by several mm); the plate when
     # no such pixels are near
     str_before = _warp(ref.mask_str, warp, shape) > 0.5
-    near = _dilate(tgt, cfg.ring_px) & ~_dilate(tgt, 2) & ~grip
+    near = dilate_mask(tgt, cfg.ring_px) & ~dilate_mask(tgt, 2) & ~grip
     ring = near & str_before & observed.structure
     source = "structure"
     if np.count_nonzero(ring) < cfg.min_px:
         covered = observed.structure | observed.target | grip | (_warp(ref.mask_str_after, warp, shape) > 0.5)
-        ring = _dilate(win, cfg.ring_px) & ~_dilate(covered, 1)
+        ring = dilate_mask(win, cfg.ring_px) & ~dilate_mask(covered, 1)
         source = "plate"
     diff = h_obs[ring] - h_before[ring]
     diff = diff[np.isfinite(diff)]
@@ -182,15 +183,15 @@ def rank_depth(ref: VisualReference, observed: EntityMasks, depth_obs_m: np.ndar
     win = tgt.copy()
     for k in names:
         win |= _warp(ref.alt_after[k][1], warp, shape) > 0.5
-    grip = _dilate(observed.gripper | observed.target, 2)
-    win = _dilate(win, cfg.window_px) & ~grip
+    grip = dilate_mask(observed.gripper | observed.target, 2)
+    win = dilate_mask(win, cfg.window_px) & ~grip
     d_des = _warp(ref.depth_after, warp, shape)
     d_before = _warp(ref.depth_str, warp, shape)
     d_obs = np.asarray(depth_obs_m, dtype=np.float32)
-    near = _dilate(tgt, cfg.ring_px) & ~_dilate(tgt, 2) & ~grip
+    near = dilate_mask(tgt, cfg.ring_px) & ~dilate_mask(tgt, 2) & ~grip
     ring = near & (_warp(ref.mask_str, warp, shape) > 0.5) & observed.structure
     if np.count_nonzero(ring) < cfg.min_px:
-        ring = near & ~_dilate(observed.structure | (_warp(ref.mask_str_after, warp, shape) > 0.5), 1)
+        ring = near & ~dilate_mask(observed.structure | (_warp(ref.mask_str_after, warp, shape) > 0.5), 1)
     diff = d_obs[ring] - d_before[ring]
     diff = diff[np.isfinite(diff)]
     offset = float(np.median(diff)) if diff.size >= cfg.min_px else 0.0

@@ -95,11 +95,9 @@ def visual_postcondition(ref: VisualReference, observed: EntityMasks, grounding:
         # Rank with the step's warp: the after warp is fitted to the designed after-state and absorbs a
         # one-stud error (a warp shifted by a stud to fit a wrong brick makes that brick look right). Only an
         # ungrounded step (its warp is the centroid fallback) ranks with the after warp.
-        rw = grounding.warp if grounding.ok else g2.warp
-        use_depth = depth_m is not None and cfg.post_depth != "off"
-        r_ok, r_det, r_reason = rank_with_depth(ref, observed, rw, cfg,
+        r_ok, r_det, r_reason = rank_with_depth(ref, observed, grounding.warp if grounding.ok else g2.warp, cfg,
                                                 skip=("missing",) if second.details.get("silhouette_blind") else (),
-                                                depth_m=depth_m if use_depth else None)
+                                                depth_m=depth_m)
         second.details.update(r_det)
         if not r_ok:
             second = Condition(False, second.score, r_reason, second.details)

@@ -23,8 +23,8 @@ import numpy as np
 
 from brickcraft.bricks.model import Structure
 from brickcraft.perception.alignment import AlignConfig, align_reference, warp_mask
-from brickcraft.perception.depth_check import (DEPTH_MODES, DepthCheckConfig, added_height_check, observed_height_m,
-                                               rank_depth)
+from brickcraft.perception.depth_check import (DEPTH_MODES, DepthCheckConfig, added_height_check, dilate_mask,
+                                               observed_height_m, rank_depth)
 from brickcraft.perception.types import Condition, EntityMasks, Grounding, VisualReference, iou
 
 
@@ -102,13 +102,6 @@ class VerifyConfig:
                              f"{self.post_depth!r}")
 
 
-def _dilate(mask: np.ndarray, px: int) -> np.ndarray:
-    if px <= 0 or not mask.any():
-        return mask
-    k = 2 * px + 1
-    return cv2.dilate(mask.astype(np.uint8), np.ones((k, k), np.uint8)) > 0
-
-
 def _coverage(expected: np.ndarray, observed: np.ndarray, valid: np.ndarray, min_px: int) -> float | None:
     e = expected & valid
     n = int(np.count_nonzero(e))
@@ -135,7 +128,7 @@ def _brick_px(ref: VisualReference) -> float:
 
 
 def _extra_px(expected: np.ndarray, observed: np.ndarray, valid: np.ndarray, margin: int) -> int:
-    return int(np.count_nonzero(observed & valid & ~_dilate(expected, margin)))
+    return int(np.count_nonzero(observed & valid & ~dilate_mask(expected, margin)))
 
 
 def check_precondition(ref: VisualReference, observed: EntityMasks, grounding: Grounding | None = None,
@@ -154,7 +147,7 @@ def check_precondition(ref: VisualReference, observed: EntityMasks, grounding: G
     if not grounding.ok:
         return Condition(False, grounding.score, f"not grounded: {grounding.reason}", details), grounding
     shape = observed.shape
-    valid = ~_dilate(observed.gripper | observed.target, cfg.ignore_dilate_px)
+    valid = ~dilate_mask(observed.gripper | observed.target, cfg.ignore_dilate_px)
     covers = {}
     for bid, m in ref.brick_masks.items():
         c = _coverage(warp_mask(m, grounding.warp, shape), observed.structure, valid, cfg.min_brick_px)
@@ -199,11 +192,11 @@ def rank_placement(ref: VisualReference, observed: EntityMasks, warp: np.ndarray
     win = np.zeros(shape, dtype=bool)
     for _, mt in cands.values():
         win |= warp_mask(mt, warp, shape)
-    win = _dilate(win, cfg.post_rank_window_px)
+    win = dilate_mask(win, cfg.post_rank_window_px)
     cands["missing"] = (ref.mask_str, None)
     for k in skip:
         cands.pop(k, None)
-    valid = ~_dilate(observed.gripper | observed.target, cfg.ignore_dilate_px)
+    valid = ~dilate_mask(observed.gripper | observed.target, cfg.ignore_dilate_px)
     if cfg.post_rank_score == "iou":
         obs = observed.structure & win
         scores = {k: iou(warp_mask(ms, warp, shape) & win, obs, valid) for k, (ms, _) in cands.items()}
@@ -243,11 +236,11 @@ def rank_with_depth(ref: VisualReference, observed: EntityMasks, warp: np.ndarra
     """The ranking check (:func:`rank_placement`), with the observed depth judging the misplacements along y
     (:func:`~brickcraft.perception.depth_check.rank_depth`) when given: depth overturns the silhouette's "y±1
     fits better" when it finds the designed pose nearer, and rejects a step the silhouette accepted when a y±1
-    render explains the depth better. Returns (ok, details, reason)."""
+    render explains the depth better (not with ``cfg.post_depth: off``). Returns (ok, details, reason)."""
     r_ok, r_det = rank_placement(ref, observed, warp, cfg, skip=skip)
     reason = "" if r_ok else (f"{r_det['rank_best']} fits better ({r_det['rank_best_score']:.2f} > designed "
                               f"{r_det['rank_designed']:.2f} + {cfg.post_rank_margin:.2f})")
-    if depth_m is None or ref.depth_after is None:
+    if depth_m is None or cfg.post_depth == "off" or ref.depth_after is None:
         return r_ok, r_det, reason
     d_ok, d_det = rank_depth(ref, observed, depth_m, warp if depth_warp is None else depth_warp, DEPTH_RANKED)
     r_det.update(d_det)
@@ -292,9 +285,9 @@ def check_postcondition(ref: VisualReference, observed: EntityMasks, grounding: 
     exp_after = warp_mask(ref.mask_str_after, w, shape)
     exp_before = warp_mask(ref.mask_str, w, shape)
     exp_tgt = warp_mask(ref.mask_tgt_after, w, shape)
-    valid = ~_dilate(observed.gripper | observed.target, cfg.ignore_dilate_px)
+    valid = ~dilate_mask(observed.gripper | observed.target, cfg.ignore_dilate_px)
     s_all = iou(exp_after, observed.structure, valid)
-    new_region = ~_dilate(exp_before, cfg.before_margin_px)
+    new_region = ~dilate_mask(exp_before, cfg.before_margin_px)
     s_add = iou(exp_tgt & new_region, observed.structure & new_region, valid)
     cov = _coverage(exp_tgt, observed.structure, valid, cfg.min_brick_px)
     extra = _extra_px(exp_after, observed.structure, valid, cfg.extra_margin_px)
@@ -319,8 +312,7 @@ def check_postcondition(ref: VisualReference, observed: EntityMasks, grounding: 
         reasons.append(f"{extra} unexpected structure px > {extra_max:.0f}")
     gross = s_all < cfg.post_iou or extra > extra_max  # the structure as a whole is wrong: depth cannot excuse it
     if do_rank and not reasons:
-        r_ok, r_det, r_reason = rank_with_depth(ref, observed, w, cfg, depth_m=depth_m if depth else None,
-                                                depth_warp=dw)
+        r_ok, r_det, r_reason = rank_with_depth(ref, observed, w, cfg, depth_m=depth_m, depth_warp=dw)
         details.update(r_det)
         if not r_ok:
             reasons.append(r_reason)
