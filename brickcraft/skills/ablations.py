@@ -9,6 +9,8 @@ unablated policy's measures how much the policy relies on that input:
 * ``blank_manual``: the situated manual (the workspace view the network reads) is replaced by a uniform grey
   image of the same size (:func:`blank_manual`), and so is the zoom view centred on it (a ``use_zoom``
   policy); the wrist view, proprioception and tau stay.
+* ``blank_look``: the hand camera's window kept from the look pose (a ``zoom_source: look`` policy,
+  :mod:`brickcraft.skills.look`) is replaced by the same grey image; everything else stays.
 
 A policy takes them as a list of names (``policy.ablations=[wrong_tau]``), applied in that order.
 """
@@ -55,6 +57,7 @@ def blank_manual(manual: np.ndarray) -> np.ndarray:
 ABLATIONS: dict[str, tuple[str, Callable[..., Any]]] = {
     "wrong_tau": ("tau", wrong_tau),
     "blank_manual": ("manual", blank_manual),
+    "blank_look": ("look", blank_manual),
 }
 
 
@@ -91,6 +94,14 @@ class Ablations:
             if kind == "manual":
                 manual = fn(manual)
         return manual
+
+    def look(self, window: np.ndarray) -> np.ndarray:
+        """uint8[H,W,3] the look window the network reads in place of ``window``."""
+        for n in self.names:
+            kind, fn = ABLATIONS[n]
+            if kind == "look":
+                window = fn(window)
+        return window
 
     def __bool__(self) -> bool:
         return bool(self.names)

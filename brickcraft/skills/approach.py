@@ -33,11 +33,11 @@ from brickcraft.sim.trajectory import Waypoint, sample_min_jerk
 from brickcraft.skills.pick import PickConfig
 from brickcraft.skills.servo import ServoConfig, ServoPolicy, designed_body_top_z_m
 
-#: how a skill reaches its fine phase (``LearnedConfig.approach``)
-APPROACHES = ("staging", "coarse")
+#: how a skill reaches its fine phase (``LearnedConfig.approach``; ``look``: :mod:`brickcraft.skills.look`)
+APPROACHES = ("staging", "coarse", "look")
 
-#: the demonstration starts a fine-phase checkpoint may have been trained on (``extra["start"]``)
-FINE_PHASE_STARTS = ("hover", "coarse")
+#: the approach a checkpoint's demonstration start (``extra["start"]``) needs; any other start: ``staging``
+FINE_PHASE_STARTS = {"hover": "coarse", "coarse": "coarse", "look": "look"}
 
 
 @dataclass
@@ -168,9 +168,15 @@ class CoarseApproachPolicy:
         return self._fine and bool(self.inner.done)
 
 
-def with_approach(policy: Any, approach: str, config: CoarseApproachConfig | None = None) -> Any:
-    """``policy`` as it is (``staging``) or behind the coarse approach (``coarse``)."""
+def with_approach(policy: Any, approach: str, config: CoarseApproachConfig | None = None,
+                  look: Any = None) -> Any:
+    """``policy`` as it is (``staging``), behind the coarse approach (``coarse``, settings ``config``) or behind the
+    look approach (``look``, settings ``look``: a :class:`~brickcraft.skills.look.LookApproachConfig`)."""
     if approach not in APPROACHES:
         raise ValueError(f"approach must be one of {APPROACHES}, got {approach!r}")
+    if approach == "look":
+        from brickcraft.skills.look import LookApproachPolicy
+
+        return LookApproachPolicy(policy, look)
     return CoarseApproachPolicy(policy, config) if approach == "coarse" else policy
 

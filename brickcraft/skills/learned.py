@@ -38,6 +38,7 @@ from brickcraft.sim.interface import Action, Observation, StepContext
 from brickcraft.skills.ablations import Ablations, check_ablations
 from brickcraft.skills.approach import APPROACHES, FINE_PHASE_STARTS, CoarseApproachConfig, with_approach
 from brickcraft.skills.controller.policy import ControlledPolicy
+from brickcraft.skills.look import LookApproachConfig, LookFrame
 from brickcraft.skills.controller import (RuleContext, RulesConfig, SignalsConfig, build_controller, checked_value,
                                           coerce_nested)
 from brickcraft.skills.proprio import ProprioView
@@ -112,8 +113,10 @@ class LearnedConfig:
         approach: ``staging``: the network drives the whole skill from its start; ``coarse``: a non-learned
             coarse approach first carries the brick to a hover above the pixel servo's estimate, and the network
             takes over there (:mod:`brickcraft.skills.approach`; the checkpoint must be trained on ``hover`` or
-            ``coarse`` demonstrations).
+            ``coarse`` demonstrations); ``look``: a non-learned approach to the wrist servo's look pose, whose
+            hand-camera window the network keeps (:mod:`brickcraft.skills.look`; ``look`` demonstrations).
         coarse: the coarse approach's settings (:class:`~brickcraft.skills.approach.CoarseApproachConfig`).
+        look: the look approach's settings (``approach: look``; :class:`~brickcraft.skills.look.LookApproachConfig`).
     """
 
     checkpoint: str = ""
@@ -130,11 +133,14 @@ class LearnedConfig:
     ablations: list = field(default_factory=list)
     approach: str = "staging"
     coarse: CoarseApproachConfig = field(default_factory=CoarseApproachConfig)
+    look: LookApproachConfig = field(default_factory=LookApproachConfig)
 
     def __post_init__(self) -> None:
         coerce_nested(self)  # YAML / Hydra hand the nested groups over as plain mappings
         if isinstance(self.coarse, dict):
             self.coarse = CoarseApproachConfig(**self.coarse)
+        if isinstance(self.look, dict):
+            self.look = LookApproachConfig(**self.look)
         if self.approach not in APPROACHES:
             raise ValueError(f"learned policy: approach must be one of {APPROACHES}, got {self.approach!r}")
         self.ablations = check_ablations(self.ablations)
@@ -240,9 +246,11 @@ class LearnedPolicy(ControlledPolicy):
         #: with ``zoom_source: wrist`` the fixed window of ``wrist_hi``
         self.zoom: bool = bool(getattr(pc, "use_zoom", False))
         self.zoom_source: str = str(getattr(pc, "zoom_source", "workspace"))
-        if self.zoom:
+        if self.zoom and self.zoom_source != "look":  # the look window is kept by the look approach
             self.views = ("workspace", "wrist", "wrist_hi" if self.zoom_source == "wrist" else "workspace_hi")
         self._zoom_centre: np.ndarray | None = None
+        self._look_rgb: np.ndarray | None = None
+        self._look: LookFrame | None = None
         execute = int(self.cfg.sampler.execute_steps)
         if not 0 <= execute <= int(pc.action_horizon):
             raise ValueError(f"learned policy: sampler.execute_steps={execute} must be in "
@@ -278,11 +286,20 @@ class LearnedPolicy(ControlledPolicy):
         variant reads their situated manual; GI-DP needs none (None)."""
         return self.cfg.manual_perception() if self.variant == "brickcraft" else None
 
+    def set_look(self, look_rgb: np.ndarray, look_xy_m: np.ndarray) -> None:
+        """The look approach's kept window ``uint8[H,W,3]`` and the end effector's x/y there (m), for the next
+        :meth:`reset` (:mod:`brickcraft.skills.look`)."""
+        self._look_rgb = np.asarray(look_rgb, dtype=np.uint8)
+        self._look = LookFrame(look_xy_m)
+
     def reset(self, ctx: StepContext, obs: Observation) -> None:
         """Start a skill execution for the step of ``ctx`` at observation ``obs``."""
         step = ctx.step
         if step.tau is None:
             raise ValueError(f"learned policy: step {getattr(step, 'step_id', '?')} has no tau (first brick?)")
+        if self.zoom and self.zoom_source == "look" and self._look is None:
+            raise RuntimeError("learned policy: a zoom_source 'look' checkpoint runs behind the look approach "
+                               "(policy.approach=look), which gives it the look window")
         self._clear_queue()
         yaw = obs.commanded[1] if obs.commanded is not None else tool_yaw_rad(obs.proprio.ee_quat)
         self.controller.reset(RuleContext(step), float(yaw))
@@ -331,14 +348,21 @@ class LearnedPolicy(ControlledPolicy):
         self.manual = self.ablations.manual(self.manual)
         wrist = np.asarray(frames["wrist"].rgb, dtype=np.uint8)
         zoom = None
-        if self.zoom and self.zoom_source == "wrist":  # a fixed window of the hand camera: not a manual
+        if self.zoom and self.zoom_source == "look":  # kept from the look pose (set_look)
+            zoom = self.ablations.look(self._look_rgb)
+        elif self.zoom and self.zoom_source == "wrist":  # a fixed window of the hand camera: not a manual
             zoom = wrist_zoom(np.asarray(frames["wrist_hi"].rgb, dtype=np.uint8), wrist.shape[0])
         elif self.zoom:
             hi = np.asarray(frames["workspace_hi"].rgb, dtype=np.uint8)
             factor = max(1, int(round(hi.shape[0] / max(1, self.manual.shape[0]))))
             zoom = self.ablations.manual(zoom_crop(hi, self._zoom_centre, factor, DEFAULT_SIZE))
-        self.history.push(self.manual, wrist, proprio, zoom)
-        return self._next_action(view, lambda: self._predict(self.history.observation()), self.action_horizon)
+        look = self._look if self.zoom and self.zoom_source == "look" else None
+        if look is None:
+            self.history.push(self.manual, wrist, proprio, zoom)
+            return self._next_action(view, lambda: self._predict(self.history.observation()), self.action_horizon)
+        self.history.push(self.manual, wrist, look.proprio_in(proprio), zoom)
+        return self._next_action(view, lambda: look.action_out(self._predict(self.history.observation())),
+                                 self.action_horizon)
 
     # -- internals ---------------------------------------------------------------------------------------------
     def _predict(self, obs: dict) -> np.ndarray:
@@ -359,11 +383,12 @@ class LearnedPolicy(ControlledPolicy):
 
 def load_learned_policy(config: LearnedConfig, policy_overrides: dict | None = None) -> Any:
     """Load ``config.checkpoint`` (refusing a config mismatch with ``CheckpointConfigMismatch``) and wrap it: a
-    :class:`LearnedPolicy`, behind the coarse approach when ``config.approach == "coarse"``.
+    :class:`LearnedPolicy`, behind the coarse or look approach when ``config.approach`` says so.
 
     Also refuses a checkpoint whose recorded training overlay (``extra["overlay"]``) differs from
     ``config.overlay`` for the BrickCraft variant, and one whose demonstrations started elsewhere than the
-    approach hands over (``extra["start"]``: ``hover`` or ``coarse`` for ``coarse``, anything else for ``staging``).
+    approach hands over (``extra["start"]``: ``hover`` or ``coarse`` for ``coarse``, ``look`` for ``look``, anything
+    else for ``staging``).
     """
     import torch
 
@@ -391,10 +416,9 @@ def load_learned_policy(config: LearnedConfig, policy_overrides: dict | None = N
                          f"asks for overlay={config.overlay!r}; pass overlay={trained_overlay} or another checkpoint")
     # checkpoints written before the hover start existed record no start: none of them was trained on it
     trained_start = (getattr(policy, "checkpoint_extra", {}) or {}).get("start") or "staging or held"
-    behind = trained_start in FINE_PHASE_STARTS
-    if behind != (config.approach == "coarse"):
-        want = "coarse" if behind else "staging"
+    want = FINE_PHASE_STARTS.get(trained_start, "staging")
+    if want != config.approach:
         raise ValueError(f"checkpoint {path} was trained on demonstrations starting at {trained_start!r} but the "
                          f"recipe asks for approach={config.approach!r}; pass policy.approach={want} or another "
                          "checkpoint")
-    return with_approach(LearnedPolicy(policy, config), config.approach, config.coarse)
+    return with_approach(LearnedPolicy(policy, config), config.approach, config.coarse, config.look)

@@ -140,6 +140,22 @@ def exposed_anchors(before, ref, plate_z_m: float = 0.0, limit: int = 4) -> list
     return out[:limit]
 
 
+def look_pose_m(ref_xy_m: np.ndarray, yaw_rad: float, step, calib, camera_height_m: float,
+                clearance_m: float) -> np.ndarray:
+    """float[3] the end effector's *look pose*: the hand camera straight above ``ref_xy_m`` (the reference's
+    top-face centre), ``camera_height_m`` above its designed top, and the held brick's bottom at least
+    ``clearance_m`` above the structure's designed top (designed heights and hand-eye calibration only)."""
+    plate_z = float(calib.plate_origin_m[2])
+    ref_top = designed_body_top_z_m(step.ref, plate_z)
+    bottom_below_ee = step.tgt.type.height_m / 2.0 + 0.004
+    top_z = max([plate_z] + [designed_body_top_z_m(b, plate_z) for b in step.before]) + STUD_HEIGHT_M
+    off = np.asarray(calib.wrist_cam_offset_m, dtype=float)
+    # the hand camera sits ``off`` from the end effector in the tool frame (x along the tool's x at its yaw)
+    cam_xy = np.array([math.cos(yaw_rad) * off[0], math.sin(yaw_rad) * off[0]])
+    look_z = max(ref_top + camera_height_m + off[2], top_z + clearance_m + bottom_below_ee)
+    return np.array([ref_xy_m[0] - cam_xy[0], ref_xy_m[1] - cam_xy[1], look_z])
+
+
 @dataclass
 class WristServoConfig(ServoConfig):
     """The servo's settings plus the look: camera height above the reference's top, the search radius."""
@@ -169,15 +185,8 @@ class WristServoPolicy(ServoPolicy):
         cur = np.asarray(obs.proprio.ee_pos_m, dtype=float)
         yaw = float(obs.commanded[1]) if obs.commanded is not None else 0.0
         c = self.cfg.waypoints
-        bt = step.tgt.type
-        bottom_below_ee = bt.height_m / 2.0 + 0.004
-        top_z = max([plate_z] + [designed_body_top_z_m(b, plate_z) for b in step.before]) + STUD_HEIGHT_M
-        off = np.asarray(calib.wrist_cam_offset_m, dtype=float)
-        # the hand camera sits ``off`` from the end effector in the tool frame (x along the tool's x at its yaw)
-        cam_xy = np.array([math.cos(yaw) * off[0], math.sin(yaw) * off[0]])
-        look_z = max(self._ref_top + self.cfg.look_camera_height_m + off[2], top_z + c.clearance_m + bottom_below_ee)
-        look = np.array([self._coarse_ref_xy[0] - cam_xy[0], self._coarse_ref_xy[1] - cam_xy[1], look_z])
-        lift = np.array([cur[0], cur[1], max(cur[2], look_z)])
+        look = look_pose_m(self._coarse_ref_xy, yaw, step, calib, self.cfg.look_camera_height_m, c.clearance_m)
+        lift = np.array([cur[0], cur[1], max(cur[2], float(look[2]))])
         self._plan = sample_min_jerk(cur, yaw, [Waypoint(lift, yaw, 1.0, c.speed_mps, name="lift"),
                                                 Waypoint(look, yaw, 1.0, c.speed_mps, hold=2, name="look")],
                                      calib.control_hz)

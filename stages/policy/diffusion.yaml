@@ -22,12 +22,21 @@ seed: 0
 approach: staging       # staging: the network drives the whole skill from its start | coarse: a non-learned coarse
                       # approach (the servo's pixel estimate, unsnapped) first carries the brick to a hover above it
                       # and the network takes over there (skills/approach.py; needs a checkpoint trained on hover demos)
+                      # | look: the same estimate, a carry to the wrist servo's look pose, the hand camera's window
+                      # there kept for the network, which works in the look frame (skills/look.py; look demos)
 coarse:               # the coarse approach (used with approach: coarse)
   clearance_m: 0.05   # the held brick's bottom above the structure's designed top at the hover
   speed_mps: 0.3
   hold: 2             # cycles held at the hover before the hand-over
   method: face        # the servo's estimate of the reference's top face: face | top (never snapped)
-ablations: []        # controls (issue 15): wrong_tau (another skill's tau) | blank_manual (uniform manual)
+look:                 # the look approach (used with approach: look)
+  camera_height_m: 0.16  # the hand camera above the reference's designed top at the look pose
+  clearance_m: 0.05   # the held brick's bottom at least this above the structure's designed top
+  speed_mps: 0.3
+  hold: 2             # cycles held at the look pose before the window is kept and the network takes over
+  method: face        # the servo's estimate of the reference's top face: face | top (never snapped)
+ablations: []        # controls (issue 15): wrong_tau (another skill's tau) | blank_manual (uniform manual) |
+                     # blank_look (uniform look window)
 sampler:              # how each action chunk is drawn (not a controller rule)
   samples: 4          # chunks denoised per prediction (batched); their per-step median is executed
   noise_scale: 1.0    # initial-noise scale of each chain but x/y (sampling temperature; 0 = deterministic)

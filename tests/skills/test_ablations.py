@@ -47,6 +47,9 @@ def test_ablations_apply_only_to_their_own_input():
     assert tau_only.tau(step).tolist() != step.tau.paper() and tau_only.manual(img) is img
     blank_only = Ablations(["blank_manual"])
     assert blank_only.tau(step).tolist() == step.tau.paper() and np.all(blank_only.manual(img) == BLANK_LEVEL)
+    assert blank_only.look(img) is img
+    look_only = Ablations(["blank_look"])
+    assert look_only.manual(img) is img and np.all(look_only.look(img) == BLANK_LEVEL)
 
 
 def test_unknown_ablation_is_refused_by_name():

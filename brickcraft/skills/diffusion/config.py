@@ -19,6 +19,7 @@ VARIANTS = ("brickcraft", "gi_dp")
 ENCODERS = ("small", "resnet18")
 PROPRIO_ROTATIONS = ("yaw", "quat")
 ACTION_FRAMES = ("relative", "absolute")
+ZOOM_SOURCES = ("workspace", "wrist", "look")
 
 
 @dataclass
@@ -125,7 +126,9 @@ class DiffusionPolicyConfig:
         use_zoom: also feed ``zoom_rgb``, a high-resolution crop of the workspace camera centred on the grounded
             reference (its own encoder; :mod:`brickcraft.skills.zoom`). Needs the situated manual (``brickcraft``).
         zoom_source: ``workspace`` (above) or ``wrist``: the fixed window of the 2x hand camera
-            (:func:`brickcraft.skills.zoom.wrist_zoom`; any variant).
+            (:func:`brickcraft.skills.zoom.wrist_zoom`; any variant), or ``look``: the hand camera's window kept
+            from the look pose (:mod:`brickcraft.skills.look`; any variant), with proprioception and actions in the
+            look frame (x/y relative to the end effector at the look pose).
         obs_horizon: observation steps in the condition.
         pred_horizon: predicted action steps.
         action_horizon: executed action steps (``predict_action`` returns this many).
@@ -202,8 +205,8 @@ class DiffusionPolicyConfig:
                              f"got {self.scheduler.beta_schedule!r}")
         if not 1 <= self.scheduler.num_inference_steps <= self.scheduler.num_train_steps:
             raise ValueError("scheduler.num_inference_steps must be in [1, num_train_steps]")
-        if self.zoom_source not in ("workspace", "wrist"):
-            raise ValueError(f"zoom_source must be 'workspace' or 'wrist', got {self.zoom_source!r}")
+        if self.zoom_source not in ZOOM_SOURCES:
+            raise ValueError(f"zoom_source must be one of {ZOOM_SOURCES}, got {self.zoom_source!r}")
         if self.use_zoom and self.zoom_source == "workspace" and self.variant != "brickcraft":
             raise ValueError("use_zoom needs variant 'brickcraft' (the crop is centred on the grounded reference)")
         if not self.use_workspace and self.variant == "brickcraft":
@@ -237,14 +240,23 @@ def small_wrist_zoom_config(**overrides: Any) -> DiffusionPolicyConfig:
     return small_config(**overrides)
 
 
-PRESETS = ("small", "small_zoom", "small_wrist_zoom", "resnet18", "gi_dp", "gi_dp_resnet18", "gi_dp_wrist_zoom")
+def small_look_config(**overrides: Any) -> DiffusionPolicyConfig:
+    """``small`` plus the look window: the 2x hand camera's centre kept from the look pose, in the look frame."""
+    overrides.setdefault("use_zoom", True)
+    overrides.setdefault("zoom_source", "look")
+    return small_config(**overrides)
+
+
+PRESETS = ("small", "small_zoom", "small_wrist_zoom", "small_look", "resnet18", "gi_dp", "gi_dp_resnet18",
+           "gi_dp_wrist_zoom", "gi_dp_look")
 
 
 def preset_config(name: str, **overrides: Any) -> DiffusionPolicyConfig:
     """Named configs for recipes: ``small`` (BrickCraft), ``small_zoom`` (BrickCraft with the zoom view, the CPU
-    default since issue 15), ``small_wrist_zoom`` (BrickCraft with the wrist zoom), ``resnet18`` (BrickCraft, paper
-    encoder), ``gi_dp`` / ``gi_dp_resnet18`` / ``gi_dp_wrist_zoom`` (the goal-image baseline with either encoder, or
-    with the wrist zoom)."""
+    default since issue 15), ``small_wrist_zoom`` (BrickCraft with the wrist zoom), ``small_look`` (BrickCraft with
+    the look window, behind the look approach), ``resnet18`` (BrickCraft, paper
+    encoder), ``gi_dp`` / ``gi_dp_resnet18`` / ``gi_dp_wrist_zoom`` / ``gi_dp_look`` (the goal-image baseline with
+    either encoder, or with the wrist zoom or the look window)."""
     if name not in PRESETS:
         raise ValueError(f"unknown policy preset {name!r}; expected one of {PRESETS}")
     if name.startswith("gi_dp"):
@@ -253,6 +265,8 @@ def preset_config(name: str, **overrides: Any) -> DiffusionPolicyConfig:
         return small_zoom_config(**overrides)
     if name.endswith("wrist_zoom"):
         return small_wrist_zoom_config(**overrides)
+    if name.endswith("_look"):
+        return small_look_config(**overrides)
     return resnet18_config(**overrides) if name.endswith("resnet18") else small_config(**overrides)
 
 
