@@ -28,6 +28,7 @@ from brickcraft.execution.step import ExecConfig
 from brickcraft.sim.trial import TrialConfig
 from brickcraft.sim.world import WorldConfig
 from brickcraft.skills.approach import CoarseApproachPolicy
+from brickcraft.skills.look import LookApproachPolicy
 from brickcraft.skills.scripted import ScriptedConfig, ScriptedExpert
 
 
@@ -87,13 +88,16 @@ def demo_job(job: DemoJob) -> SkillTrialJob:
                               align_noise_mm=s.align_noise_mm, dart_xy_mm=s.dart_xy_mm)
     return SkillTrialJob(job.case, job.seed, world, TrialConfig() if s.randomize else TrialConfig.fixed(), scripted,
                          ExecConfig(retries=0, max_cycles=s.max_cycles),
-                         start="staging" if s.start == "coarse" else s.start)
+                         start="staging" if s.start in ("coarse", "look") else s.start)
 
 
 def demonstrator(job: DemoJob, trial: SkillTrialJob) -> Any:
-    """The scripted expert; for ``start: coarse`` behind the non-learned coarse approach (the expert from its
-    hover; :class:`~brickcraft.skills.approach.CoarseApproachPolicy`)."""
+    """The scripted expert; for ``start: coarse`` / ``look`` behind the non-learned coarse / look approach (the
+    expert from its hover or look pose; :class:`~brickcraft.skills.approach.CoarseApproachPolicy`,
+    :class:`~brickcraft.skills.look.LookApproachPolicy`)."""
     expert = ScriptedExpert(trial.scripted, job.seed)
+    if job.settings.start == "look":
+        return LookApproachPolicy(expert)
     return CoarseApproachPolicy(expert) if job.settings.start == "coarse" else expert
 
 

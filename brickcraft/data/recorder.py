@@ -108,7 +108,8 @@ class RecordingPolicy:
             centroid in the first frame plus N(0, ``zoom_noise_px``); 0 = no zoom view.
         seed: seeds that centring noise.
         zoom_source: ``wrist``: ``zoom_rgb`` is the fixed window of the 2x hand camera instead
-            (:func:`~brickcraft.skills.zoom.wrist_zoom`; no centring).
+            (:func:`~brickcraft.skills.zoom.wrist_zoom`; no centring); ``look``: the window the wrapped
+            :class:`~brickcraft.skills.look.LookApproachPolicy` kept (``look_rgb``), and ``look_xy_m``.
     """
 
     def __init__(self, policy: Any, recorder: EpisodeRecorder, masks: bool = True, zoom: int = 0,
@@ -120,7 +121,7 @@ class RecordingPolicy:
         self.zoom_noise_px = float(zoom_noise_px)
         self.rng = np.random.default_rng(seed)
         self.zoom_source = zoom_source
-        hi = (("wrist_hi",) if zoom_source == "wrist" else ("workspace_hi",)) if self.zoom else ()
+        hi = {"wrist": ("wrist_hi",), "workspace": ("workspace_hi",)}.get(zoom_source, ()) if self.zoom else ()
         self.views = tuple(dict.fromkeys((*recorder.views, *getattr(policy, "views", ()), *hi)))
         self._ids: dict[str, list] = {}
         self._centre: np.ndarray | None = None
@@ -173,7 +174,10 @@ class RecordingPolicy:
         # a DART expert executes a perturbed action but labels the planned one: record the label
         label = getattr(self.policy, "label", None)
         extra = None
-        if self.zoom and self.zoom_source == "wrist":
+        if self.zoom and self.zoom_source == "look":  # kept by the look approach at its hand-over
+            extra = {"zoom_rgb": self.policy.look_rgb,
+                     "look_xy_m": np.asarray(self.policy.look_xy_m, dtype=np.float32)}
+        elif self.zoom and self.zoom_source == "wrist":
             extra = {"zoom_rgb": wrist_zoom(obs.frames["wrist_hi"].rgb, obs.frames["wrist"].rgb.shape[0])}
         elif self.zoom:
             extra = {"zoom_rgb": zoom_crop(obs.frames["workspace_hi"].rgb, self._centre, self.zoom, DEFAULT_SIZE)}

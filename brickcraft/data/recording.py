@@ -11,7 +11,7 @@ from typing import Any
 
 
 #: where a demonstration's held brick starts (``coarse``: staging + the coarse approach, see DemoSettings.start)
-DEMO_STARTS = ("held", "staging", "hover", "coarse")
+DEMO_STARTS = ("held", "staging", "hover", "coarse", "look")
 
 
 @dataclass
@@ -31,14 +31,17 @@ class DemoSettings:
             its resolution (:mod:`brickcraft.skills.zoom`); 0 = none (stores recorded before this field).
         zoom_source: ``workspace``: ``zoom_rgb`` is the reference-centred crop of the workspace camera; ``wrist``:
             the fixed window of the 2x hand camera (:func:`brickcraft.skills.zoom.wrist_zoom`), recorded when
-            ``zoom`` > 0.
+            ``zoom`` > 0; ``look``: the hand camera's centre window kept from the look pose (``start: look``), with
+            ``look_xy_m``.
         start: where the held brick starts (``brickcraft.execution.trial.STARTS``): ``held`` above the target
             (the old protocol; the default of stores recorded before this field) or ``staging``, a staging pose
             drawn from the trial seed independently of the target (issue #15), or ``hover``: above the target
             within the coarse estimate's error (demonstrations of the fine phase behind the coarse approach,
             :mod:`brickcraft.skills.approach`; a privileged demonstrator setup), or ``coarse``: the staging start,
             then the non-learned coarse approach from pixels, then the expert; only the expert's fine phase from
-            that hover is recorded (the hover's error is the one the camera jitter causes in trials).
+            that hover is recorded (the hover's error is the one the camera jitter causes in trials), or ``look``: the
+            staging start, then the non-learned look approach (:mod:`brickcraft.skills.look`), then the expert;
+            only the expert's cycles from the look pose are recorded.
     """
 
     image_size: int = 96
@@ -55,8 +58,13 @@ class DemoSettings:
     zoom_source: str = "workspace"
 
     def __post_init__(self) -> None:
-        if self.zoom_source not in ("workspace", "wrist"):
-            raise ValueError(f"demonstrations: zoom_source must be 'workspace' or 'wrist', got {self.zoom_source!r}")
+        if self.zoom_source not in ("workspace", "wrist", "look"):
+            raise ValueError(f"demonstrations: zoom_source must be 'workspace', 'wrist' or 'look', got "
+                             f"{self.zoom_source!r}")
+        if (self.start == "look") != (self.zoom_source == "look" and self.zoom > 0):
+            raise ValueError("demonstrations: start 'look' records the look window: it needs zoom_source 'look' "
+                             f"and zoom > 0, and the look window needs start 'look' (got start={self.start!r}, "
+                             f"zoom_source={self.zoom_source!r}, zoom={self.zoom})")
         if self.start not in DEMO_STARTS:
             raise ValueError(f"demonstrations: start must be one of {DEMO_STARTS}, got {self.start!r}")
 

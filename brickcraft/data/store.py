@@ -48,6 +48,8 @@ STEP_FIELDS: dict[str, tuple[str, tuple, str, str]] = {
     "wrist_rgb": ("uint8", ("Hw", "Ww", 3), "", "wrist camera RGB"),
     "zoom_rgb": ("uint8", ("H", "W", 3), "", "optional: the workspace camera at `zoom` x resolution, cropped "
                  "around the reference (skills.zoom; the recording's `zoom` setting)"),
+    "look_xy_m": ("float32", (2,), "m", "optional (`zoom_source: look`): the end effector's observed x/y at the "
+                  "look pose, where `zoom_rgb` (the hand camera's centre window) was taken; the same every step"),
     "proprio": ("float32", (11,), "m, quat xyzw, m, N",
                 "ee_pos_m(3), ee_quat_xyzw(4), gripper_opening_m(1), wrist_force_n(3)"),
     "action": ("float32", (5,), "m, rad, 0..1", "commanded grasp point xyz (world), yaw, gripper (1 = closed)"),
@@ -424,7 +426,7 @@ class EpisodeStore:
 
     def as_training_dataset(self, skill: str | Iterable[str] | None = None, split: str | Iterable[str] | None = None,
                             workspace: str = "manual_dim", goal: bool | str = False, success_only: bool = True,
-                            per_skill: int = 0, zoom: bool = False):
+                            per_skill: int = 0, zoom: bool = False, look_frame: bool = False):
         """The episodes as the diffusion trainer's ``EpisodeDataset``.
 
         Args:
@@ -438,7 +440,10 @@ class EpisodeStore:
             per_skill: keep at most this many episodes per skill, evenly spaced over that skill's episodes in
                 episode order (so over all its structures; the data-scaling rows); 0 = all.
             zoom: add the recorded ``zoom_rgb`` view (a store recorded with ``zoom`` > 0; StoreError otherwise).
+            look_frame: express proprio and actions in the look frame (x/y minus the recorded ``look_xy_m``;
+                :class:`~brickcraft.skills.look.LookFrame`), for a ``zoom_source: look`` policy.
         """
+        from brickcraft.skills.look import LookFrame
         from brickcraft.skills.diffusion.dataset import EpisodeDataset
 
         layer = None if workspace == "raw" else workspace
@@ -464,7 +469,12 @@ class EpisodeStore:
             refs = subsample_per_skill(refs, int(per_skill))
         eps = []
         for r in refs:
-            a = r.load(("ws_rgb", "wrist_rgb", "proprio", "action", "tau") + (("zoom_rgb",) if zoom else ()))
+            a = r.load(("ws_rgb", "wrist_rgb", "proprio", "action", "tau") + (("zoom_rgb",) if zoom else ())
+                       + (("look_xy_m",) if look_frame else ()))
+            if look_frame:
+                frame = LookFrame(a.pop("look_xy_m")[0])
+                a["proprio"] = frame.proprio_in(a["proprio"]).astype(np.float32)
+                a["action"] = frame.action_in(a["action"]).astype(np.float32)
             if layer is not None:
                 a["ws_rgb_raw"] = a["ws_rgb"]
                 a["ws_rgb"] = r.load((), [layer])["manual_rgb"]

@@ -93,18 +93,19 @@ def command_line() -> str:
     return " ".join(shlex.quote(a) for a in argv)
 
 
-def load_dataset(store: Any, s: TrainSettings, variant: str, zoom: bool = False):
+def load_dataset(store: Any, s: TrainSettings, variant: str, zoom: bool = False, look_frame: bool = False):
     """The store's episodes as an ``EpisodeDataset`` for ``variant`` (``brickcraft`` | ``gi_dp``); ``zoom``: with
-    the recorded ``zoom_rgb`` view (a ``use_zoom`` policy)."""
+    the recorded ``zoom_rgb`` view (a ``use_zoom`` policy); ``look_frame``: proprio and actions in the look frame
+    (a ``zoom_source: look`` policy)."""
     skills = list(s.skills) or None
     s.overlay = s.overlay.removeprefix("overlay.")  # a style name or the overlay group's stage name
     if variant == "gi_dp":
         return store.as_training_dataset(skills, s.split, workspace="raw", goal=s.goal, per_skill=s.per_skill,
-                                         zoom=zoom)
+                                         zoom=zoom, look_frame=look_frame)
     if s.overlay not in ("dim", "bbox"):
         raise ValueError(f"train: overlay must be 'dim' or 'bbox', got {s.overlay!r}")
     return store.as_training_dataset(skills, s.split, workspace=f"manual_{s.overlay}", per_skill=s.per_skill,
-                                     zoom=zoom)
+                                     zoom=zoom, look_frame=look_frame)
 
 
 def _recorded_start(store: Any) -> str:
@@ -143,7 +144,8 @@ def train_from_store(store: Any, s: TrainSettings, out_dir: str | Path, seed: in
         if held != cfg.zoom_source:
             raise ValueError(f"train: the policy reads the {cfg.zoom_source} zoom but {getattr(store, 'root', store)} "
                              f"recorded the {held} one (collect with collect.zoom_source={cfg.zoom_source})")
-    dataset = load_dataset(store, s, cfg.variant, zoom=bool(cfg.use_zoom))
+    dataset = load_dataset(store, s, cfg.variant, zoom=bool(cfg.use_zoom),
+                           look_frame=bool(cfg.use_zoom) and cfg.zoom_source == "look")
     tc = TrainConfig(steps=s.steps, batch_size=s.batch_size, lr=s.lr, warmup_steps=s.warmup_steps,
                      grad_clip=s.grad_clip, seed=int(seed), checkpoint_every=s.checkpoint_every,
                      plot_every=s.plot_every, num_threads=s.num_threads)
