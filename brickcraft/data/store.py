@@ -426,7 +426,7 @@ class EpisodeStore:
 
     def as_training_dataset(self, skill: str | Iterable[str] | None = None, split: str | Iterable[str] | None = None,
                             workspace: str = "manual_dim", goal: bool | str = False, success_only: bool = True,
-                            per_skill: int = 0, zoom: bool = False, look_frame: bool = False):
+                            per_skill: int = 0, zoom: bool = False, look_frame: str = ""):
         """The episodes as the diffusion trainer's ``EpisodeDataset``.
 
         Args:
@@ -440,8 +440,11 @@ class EpisodeStore:
             per_skill: keep at most this many episodes per skill, evenly spaced over that skill's episodes in
                 episode order (so over all its structures; the data-scaling rows); 0 = all.
             zoom: add the recorded ``zoom_rgb`` view (a store recorded with ``zoom`` > 0; StoreError otherwise).
-            look_frame: express proprio and actions in the look frame (x/y minus the recorded ``look_xy_m``;
-                :class:`~brickcraft.skills.look.LookFrame`), for a ``zoom_source: look`` policy.
+            look_frame: ``window``: proprio and actions in the look frame (x/y minus the recorded ``look_xy_m``;
+                :class:`~brickcraft.skills.look.LookFrame`), for a ``zoom_source: look`` policy; ``top``: ``zoom_rgb``
+                becomes the window's top view of the reference's designed top plane and x/y are relative to its
+                centre (:func:`~brickcraft.skills.look.top_view`; the plane from the episode's design file), for
+                ``zoom_source: look_top``; ``""``: neither.
         """
         from brickcraft.skills.look import LookFrame
         from brickcraft.skills.diffusion.dataset import EpisodeDataset
@@ -471,6 +474,12 @@ class EpisodeStore:
         for r in refs:
             a = r.load(("ws_rgb", "wrist_rgb", "proprio", "action", "tau") + (("zoom_rgb",) if zoom else ())
                        + (("look_xy_m",) if look_frame else ()))
+            if look_frame == "top":
+                view, centre = episode_top_view(r.info, a["zoom_rgb"][0], a["proprio"][0])
+                a["zoom_rgb"] = np.repeat(view[None], len(a["zoom_rgb"]), axis=0)
+                a["look_xy_m"] = np.repeat(centre[None], len(a["zoom_rgb"]), axis=0)
+            elif look_frame not in ("", "window"):
+                raise StoreError(f"as_training_dataset: look_frame must be '', 'window' or 'top', got {look_frame!r}")
             if look_frame:
                 frame = LookFrame(a.pop("look_xy_m")[0])
                 a["proprio"] = frame.proprio_in(a["proprio"]).astype(np.float32)
@@ -485,6 +494,29 @@ class EpisodeStore:
             a.pop("ws_rgb_raw", None)
             eps.append(a)
         return EpisodeDataset(eps)
+
+
+def episode_top_view(info: dict, window: np.ndarray, proprio0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The top view of a look demonstration's kept ``window`` (:func:`brickcraft.skills.look.top_view`), from the
+    first recorded proprio (the look pose) and the reference's designed top in the episode's design file."""
+    from brickcraft.execution.cases import as_skill_case
+    from brickcraft.reasoning.evalset import load_eval_case
+    from brickcraft.sim.geometry import PLATE_ORIGIN_M
+    from brickcraft.sim.interface import Calibration
+    from brickcraft.skills.look import top_view
+    from brickcraft.skills.servo import designed_body_top_z_m
+
+    case_file = info.get("case_file")
+    if not case_file:
+        raise StoreError(f"episode {info.get('episode')}: no case_file in the index (the top view needs the design)")
+    step = as_skill_case(load_eval_case(case_file)).plan_step()
+    if info.get("ref_id") is not None and step.ref.id != info["ref_id"]:
+        raise StoreError(f"episode {info.get('episode')}: {case_file}'s reference is {step.ref.id!r}, the index says "
+                         f"{info['ref_id']!r}")
+    fields = {f: getattr(Calibration, f) for f in ("wrist_cam_offset_m", "wrist_fov_deg")}
+    calib = type("WristCalibration", (), fields)()
+    z = designed_body_top_z_m(step.ref, float(PLATE_ORIGIN_M[2]))
+    return top_view(window, proprio0[:3], proprio0[3:7], calib, z, base_px=int(window.shape[0]))
 
 
 def subsample_per_skill(refs: list, n: int) -> list:

@@ -93,10 +93,10 @@ def command_line() -> str:
     return " ".join(shlex.quote(a) for a in argv)
 
 
-def load_dataset(store: Any, s: TrainSettings, variant: str, zoom: bool = False, look_frame: bool = False):
+def load_dataset(store: Any, s: TrainSettings, variant: str, zoom: bool = False, look_frame: str = ""):
     """The store's episodes as an ``EpisodeDataset`` for ``variant`` (``brickcraft`` | ``gi_dp``); ``zoom``: with
-    the recorded ``zoom_rgb`` view (a ``use_zoom`` policy); ``look_frame``: proprio and actions in the look frame
-    (a ``zoom_source: look`` policy)."""
+    the recorded ``zoom_rgb`` view (a ``use_zoom`` policy); ``look_frame``: ``window`` | ``top``, proprio and
+    actions in the look frame (a ``zoom_source: look`` | ``look_top`` policy; ``EpisodeStore.as_training_dataset``)."""
     skills = list(s.skills) or None
     s.overlay = s.overlay.removeprefix("overlay.")  # a style name or the overlay group's stage name
     if variant == "gi_dp":
@@ -141,11 +141,12 @@ def train_from_store(store: Any, s: TrainSettings, out_dir: str | Path, seed: in
     if cfg.use_zoom:  # the one zoom_rgb key holds either crop: the store must hold the one the policy reads
         rec = store.recorded_settings() if callable(getattr(store, "recorded_settings", None)) else None
         held = str((rec or {}).get("zoom_source", "workspace"))
-        if held != cfg.zoom_source:
+        if held != {"look_top": "look"}.get(cfg.zoom_source, cfg.zoom_source):  # the top view is made from it
             raise ValueError(f"train: the policy reads the {cfg.zoom_source} zoom but {getattr(store, 'root', store)} "
                              f"recorded the {held} one (collect with collect.zoom_source={cfg.zoom_source})")
+    frames = {"look": "window", "look_top": "top"}
     dataset = load_dataset(store, s, cfg.variant, zoom=bool(cfg.use_zoom),
-                           look_frame=bool(cfg.use_zoom) and cfg.zoom_source == "look")
+                           look_frame=frames.get(cfg.zoom_source, "") if cfg.use_zoom else "")
     tc = TrainConfig(steps=s.steps, batch_size=s.batch_size, lr=s.lr, warmup_steps=s.warmup_steps,
                      grad_clip=s.grad_clip, seed=int(seed), checkpoint_every=s.checkpoint_every,
                      plot_every=s.plot_every, num_threads=s.num_threads)

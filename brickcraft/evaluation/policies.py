@@ -58,7 +58,8 @@ def trial_policy(base: Any, seed: int) -> Any:
       reproduced).
     * :class:`~brickcraft.skills.learned.LearnedPolicy`: a new closed-loop wrapper around the same loaded
       ``DiffusionPolicy`` with ``seed`` mixed into its noise seed (fresh history and queue).
-    * :class:`~brickcraft.skills.approach.CoarseApproachPolicy`: a new approach around the inner policy's copy.
+    * :class:`~brickcraft.skills.approach.CoarseApproachPolicy` (and its subclass, the look approach): a new
+      approach of the same kind around the inner policy's copy.
     * anything with ``for_trial(seed)``: that; any other object is reused as is (it must reset itself in
       ``reset(ctx, obs)``).
     """
@@ -66,8 +67,8 @@ def trial_policy(base: Any, seed: int) -> Any:
     from brickcraft.skills.learned import LearnedPolicy
     from brickcraft.skills.scripted import ScriptedExpert
 
-    if isinstance(base, CoarseApproachPolicy):  # a fresh approach around a fresh inner policy
-        return CoarseApproachPolicy(trial_policy(base.inner, seed), base.cfg)
+    if isinstance(base, CoarseApproachPolicy):  # a fresh approach (coarse or look) around a fresh inner policy
+        return type(base)(trial_policy(base.inner, seed), base.cfg)
 
     if isinstance(base, ScriptedExpert):
         return ScriptedExpert(dataclasses.replace(base.cfg), int(seed))

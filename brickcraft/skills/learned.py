@@ -246,7 +246,7 @@ class LearnedPolicy(ControlledPolicy):
         #: with ``zoom_source: wrist`` the fixed window of ``wrist_hi``
         self.zoom: bool = bool(getattr(pc, "use_zoom", False))
         self.zoom_source: str = str(getattr(pc, "zoom_source", "workspace"))
-        if self.zoom and self.zoom_source != "look":  # the look window is kept by the look approach
+        if self.zoom and not self.zoom_source.startswith("look"):  # the look window is kept by the look approach
             self.views = ("workspace", "wrist", "wrist_hi" if self.zoom_source == "wrist" else "workspace_hi")
         self._zoom_centre: np.ndarray | None = None
         self._look_rgb: np.ndarray | None = None
@@ -286,9 +286,15 @@ class LearnedPolicy(ControlledPolicy):
         variant reads their situated manual; GI-DP needs none (None)."""
         return self.cfg.manual_perception() if self.variant == "brickcraft" else None
 
-    def set_look(self, look_rgb: np.ndarray, look_xy_m: np.ndarray) -> None:
-        """The look approach's kept window ``uint8[H,W,3]`` and the end effector's x/y there (m), for the next
-        :meth:`reset` (:mod:`brickcraft.skills.look`)."""
+    def set_look(self, look_rgb: np.ndarray, look_xy_m: np.ndarray, top_rgb: np.ndarray | None = None,
+                 top_xy_m: np.ndarray | None = None) -> None:
+        """The look approach's kept window ``uint8[H,W,3]`` and the end effector's x/y there (m), and the window's
+        top view with its centre (a ``look_top`` checkpoint reads those instead), for the next :meth:`reset`
+        (:mod:`brickcraft.skills.look`)."""
+        if self.zoom_source == "look_top":
+            if top_rgb is None or top_xy_m is None:
+                raise ValueError("learned policy: a look_top checkpoint needs the look's top view")
+            look_rgb, look_xy_m = top_rgb, top_xy_m
         self._look_rgb = np.asarray(look_rgb, dtype=np.uint8)
         self._look = LookFrame(look_xy_m)
 
@@ -297,7 +303,7 @@ class LearnedPolicy(ControlledPolicy):
         step = ctx.step
         if step.tau is None:
             raise ValueError(f"learned policy: step {getattr(step, 'step_id', '?')} has no tau (first brick?)")
-        if self.zoom and self.zoom_source == "look" and self._look is None:
+        if self.zoom and self.zoom_source.startswith("look") and self._look is None:
             raise RuntimeError("learned policy: a zoom_source 'look' checkpoint runs behind the look approach "
                                "(policy.approach=look), which gives it the look window")
         self._clear_queue()
@@ -348,7 +354,7 @@ class LearnedPolicy(ControlledPolicy):
         self.manual = self.ablations.manual(self.manual)
         wrist = np.asarray(frames["wrist"].rgb, dtype=np.uint8)
         zoom = None
-        if self.zoom and self.zoom_source == "look":  # kept from the look pose (set_look)
+        if self.zoom and self.zoom_source.startswith("look"):  # kept from the look pose (set_look)
             zoom = self.ablations.look(self._look_rgb)
         elif self.zoom and self.zoom_source == "wrist":  # a fixed window of the hand camera: not a manual
             zoom = wrist_zoom(np.asarray(frames["wrist_hi"].rgb, dtype=np.uint8), wrist.shape[0])
@@ -356,7 +362,7 @@ class LearnedPolicy(ControlledPolicy):
             hi = np.asarray(frames["workspace_hi"].rgb, dtype=np.uint8)
             factor = max(1, int(round(hi.shape[0] / max(1, self.manual.shape[0]))))
             zoom = self.ablations.manual(zoom_crop(hi, self._zoom_centre, factor, DEFAULT_SIZE))
-        look = self._look if self.zoom and self.zoom_source == "look" else None
+        look = self._look if self.zoom and self.zoom_source.startswith("look") else None
         if look is None:
             self.history.push(self.manual, wrist, proprio, zoom)
             return self._next_action(view, lambda: self._predict(self.history.observation()), self.action_horizon)

@@ -31,7 +31,7 @@ import numpy as np
 from brickcraft.sim.interface import Observation, StepContext
 from brickcraft.sim.trajectory import Waypoint, sample_min_jerk
 from brickcraft.skills.approach import CoarseApproachConfig, CoarseApproachPolicy
-from brickcraft.skills.servo import tau_offset_xy_m
+from brickcraft.skills.servo import designed_body_top_z_m, tau_offset_xy_m
 from brickcraft.skills.wrist_servo import look_pose_m
 from brickcraft.skills.zoom import DEFAULT_SIZE, zoom_crop
 
@@ -69,6 +69,45 @@ def look_window(wrist_hi: np.ndarray, base_px: int = 96, size: int = DEFAULT_SIZ
     return zoom_crop(img, centre, factor, size)
 
 
+def look_window_origin_px(base_px: int = 96, size: int = DEFAULT_SIZE, factor: int = 2) -> tuple[int, int]:
+    """(left, top): the hi-resolution pixel of the look window's first column and row (as :func:`zoom_crop`)."""
+    cu, cv = (np.asarray(LOOK_WINDOW_CENTRE_PX, dtype=float) * base_px / 96.0 * factor)
+    return int(round(cu - size / 2.0)), int(round(cv - size / 2.0))
+
+
+def top_view(window: np.ndarray, ee_pos_m: np.ndarray, ee_quat_xyzw: np.ndarray, calib, plane_z_m: float,
+             base_px: int = 96, size: int = DEFAULT_SIZE, m_per_px: float = 0.001) -> tuple[np.ndarray, np.ndarray]:
+    """The look window resampled as a world-aligned top view of the plane ``z = plane_z_m``, and its centre.
+
+    The hand camera's pose is exact (proprioception and the hand-eye calibration), so every pixel of the view is
+    the window's pixel where that point of the plane projects: the reference's top face appears undistorted, the
+    same way up whatever the tool's yaw (columns along world +x, rows along world +y, ``m_per_px`` each), and a
+    world offset from the centre is a pixel offset. Points outside the window repeat its edge.
+
+    Returns:
+        uint8[size,size,3] the view, and float[2] its centre: the point of the plane straight below the camera.
+    """
+    from brickcraft.sim.camera import RENDER_PIXEL_UV, wrist_camera_model
+
+    img = np.asarray(window, dtype=np.uint8)
+    factor = 2
+    cam = wrist_camera_model(ee_pos_m, ee_quat_xyzw, calib.wrist_cam_offset_m, calib.wrist_fov_deg,
+                             base_px * factor)
+    centre = np.asarray(cam.eye_m[:2], dtype=float)
+    half = (size - 1) / 2.0
+    g = (np.arange(size) - half) * m_per_px
+    xx, yy = np.meshgrid(centre[0] + g, centre[1] + g)  # row i: y, column j: x
+    pts = np.stack([xx.ravel(), yy.ravel(), np.full(xx.size, float(plane_z_m))], axis=1)
+    uv = cam.project(pts)
+    left, top = look_window_origin_px(base_px, size, factor)
+    map_x = (uv[:, 0] - RENDER_PIXEL_UV[0] - left).reshape(size, size).astype(np.float32)
+    map_y = (uv[:, 1] - RENDER_PIXEL_UV[1] - top).reshape(size, size).astype(np.float32)
+    import cv2
+
+    out = cv2.remap(img, map_x, map_y, interpolation=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+    return out, centre
+
+
 class LookFrame:
     """The look frame's pre- and post-processing: x/y of proprioception and actions relative to ``look_xy_m``.
 
@@ -100,7 +139,8 @@ class LookFrame:
 class LookApproachPolicy(CoarseApproachPolicy):
     """``inner`` after the look approach (see the module docstring); the protocol of the wrapped policy.
 
-    At the hand-over it keeps :attr:`look_rgb` and :attr:`look_xy_m` and gives them to ``inner.set_look`` (when
+    At the hand-over it keeps :attr:`look_rgb` and :attr:`look_xy_m`, and the window's top view of the reference's
+    designed top plane (:attr:`top_rgb`, centred on :attr:`top_xy_m`), and gives them to ``inner.set_look`` (when
     the wrapped policy has one) before resetting it.
     """
 
@@ -108,6 +148,8 @@ class LookApproachPolicy(CoarseApproachPolicy):
         super().__init__(inner, config or LookApproachConfig())
         self.look_rgb: np.ndarray | None = None
         self.look_xy_m: np.ndarray | None = None
+        self.top_rgb: np.ndarray | None = None
+        self.top_xy_m: np.ndarray | None = None
 
     @property
     def views(self) -> tuple[str, ...]:
@@ -117,7 +159,7 @@ class LookApproachPolicy(CoarseApproachPolicy):
         """Estimate the reference from this frame and plan the carry to the look pose above it."""
         self._servo.reset(ctx, obs)
         self._ctx, self._fine, self._i, self._priv = ctx, False, 0, privileged
-        self.look_rgb = self.look_xy_m = None
+        self.look_rgb = self.look_xy_m = self.top_rgb = self.top_xy_m = None
         step = ctx.step
         ref_xy = np.asarray(self._servo.target_pos_m[:2], dtype=float) - tau_offset_xy_m(
             step.tau, step.ref.type, step.ref.rot, step.tgt.type)
@@ -142,6 +184,10 @@ class LookApproachPolicy(CoarseApproachPolicy):
             base = int(obs.frames["wrist"].rgb.shape[0]) if "wrist" in obs.frames else 96
             self.look_rgb = look_window(f.rgb, base)
             self.look_xy_m = np.asarray(obs.proprio.ee_pos_m, dtype=float)[:2].copy()
+            calib = self._ctx.calibration
+            plane_z = designed_body_top_z_m(self._ctx.step.ref, float(calib.plate_origin_m[2]))
+            self.top_rgb, self.top_xy_m = top_view(self.look_rgb, obs.proprio.ee_pos_m, obs.proprio.ee_quat, calib,
+                                                   plane_z, base)
             if hasattr(self.inner, "set_look"):
-                self.inner.set_look(self.look_rgb, self.look_xy_m)
+                self.inner.set_look(self.look_rgb, self.look_xy_m, self.top_rgb, self.top_xy_m)
         return super().act(obs)

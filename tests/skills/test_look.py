@@ -26,8 +26,9 @@ class _Inner:
         self.done = False
         self.phase = ""
 
-    def set_look(self, rgb, xy) -> None:
+    def set_look(self, rgb, xy, top=None, top_xy=None) -> None:
         self.look = (np.asarray(rgb).copy(), np.asarray(xy).copy())
+        self.top = (top, top_xy)
 
     def reset(self, ctx, obs) -> None:
         assert self.look is not None, "the look comes before the reset"
@@ -73,6 +74,20 @@ def test_the_inner_policy_gets_the_look_from_above_the_reference_beside_the_held
     assert np.allclose(xy, inner.start_m[:2], atol=0.004)  # where the hand-over happened
     # the hand camera, 6 cm along the tool's x, is above the reference within the estimate's error
     assert abs(np.hypot(*(xy - ref_xy)) - 0.06) < 0.03
+    # the top view: world-aligned, 1 mm per pixel, centred below the camera; the reference's top-face centre
+    # shows its colour where its true x/y says (the view knows nothing of the truth: it is proprioception and
+    # calibration only)
+    top, top_xy = inner.top
+    assert top.shape == (96, 96, 3) and abs(np.hypot(*(top_xy - xy)) - 0.06) < 0.002
+    col, row = np.round((ref_xy - top_xy) / 0.001 + 47.5).astype(int)
+    assert 0 <= row < 96 and 0 <= col < 96
+    from brickcraft.bricks.colors import COLORS, rgb
+
+    px = top[row - 1:row + 2, col - 1:col + 2].reshape(-1, 3).mean(axis=0) / 255.0
+    names = list(COLORS)
+    shade = px.max() / max(rgb(step.ref.color))
+    nearest = names[int(np.argmin([np.linalg.norm(np.asarray(rgb(n)) * shade - px) for n in names]))]
+    assert nearest == step.ref.color, (nearest, step.ref.color, px)
 
 
 def test_look_settings_and_checkpoints_are_checked(tmp_path):
@@ -109,9 +124,9 @@ def test_a_look_demonstration_records_the_window_and_trains_in_the_look_frame(tm
 
     with pytest.raises(ValueError, match="start 'look' records the look window"):
         DemoSettings(start="look")
-    (case, _f), = seen_cases("designs/eval", ["beside"], "seen")[:1]
+    (case, design), = seen_cases("designs/eval", ["beside"], "seen")[:1]
     s = DemoSettings(start="look", zoom=2, zoom_source="look", max_cycles=120)
-    (job,) = plan_demo_jobs([case], 1, 0, tmp_path, s)
+    (job,) = plan_demo_jobs([case], 1, 0, tmp_path, s, case_files=[design])
     e = record_demo(job)
     ep = dict(np.load(tmp_path / "episodes" / "000000.npz"))
     assert e["start"] == "look" and e["success"]
@@ -119,11 +134,17 @@ def test_a_look_demonstration_records_the_window_and_trains_in_the_look_frame(tm
     assert ep["zoom_rgb"].shape[1:] == (96, 96, 3) and (ep["zoom_rgb"] == ep["zoom_rgb"][0]).all()  # kept, fixed
     assert np.allclose(ep["look_xy_m"], ep["look_xy_m"][0]) and np.allclose(ep["look_xy_m"][0], ep["ee_pos_m"][0, :2],
                                                                           atol=0.004)
-    ds = EpisodeStore(tmp_path).as_training_dataset(workspace="raw", zoom=True, look_frame=True)
+    ds = EpisodeStore(tmp_path).as_training_dataset(workspace="raw", zoom=True, look_frame="window")
     got = ds.episodes[0]
     assert np.allclose(got["proprio"][:, :2], ep["proprio"][:, :2] - ep["look_xy_m"][0], atol=1e-6)
     assert np.allclose(got["action"][:, :2], ep["action"][:, :2] - ep["look_xy_m"][0], atol=1e-6)
     assert np.allclose(got["proprio"][:, 2:], ep["proprio"][:, 2:])
+    top = EpisodeStore(tmp_path).as_training_dataset(workspace="raw", zoom=True, look_frame="top").episodes[0]
+    # x/y from the point below the camera: the hand starts 6 cm from it (the hand-eye offset), whatever the yaw
+    assert abs(np.hypot(*top["proprio"][0, :2]) - 0.06) < 0.002
+    assert top["zoom_rgb"].shape == ep["zoom_rgb"].shape and not (top["zoom_rgb"][0] == ep["zoom_rgb"][0]).all()
+    with pytest.raises(Exception, match="look_frame must be"):
+        EpisodeStore(tmp_path).as_training_dataset(workspace="raw", zoom=True, look_frame="sideways")
 
 
 class _StayNet:
@@ -165,3 +186,12 @@ def test_the_learned_policy_reads_and_acts_in_the_look_frame():
     assert np.allclose(net.seen_proprio[:2], ee[:2] - look_xy) and net.seen_proprio[2] == pytest.approx(ee[2])
     assert np.allclose(a.pos_m[:2], ee[:2], atol=1e-9)  # back in the world frame: "stay" stays
     assert (pol.history.observation()["zoom_rgb"][-1] == window).all()
+
+
+def test_a_trial_gets_a_fresh_look_approach_not_a_coarse_one():
+    from brickcraft.evaluation.policies import trial_policy
+    from brickcraft.skills.null_policy import NullPolicy
+
+    base = LookApproachPolicy(NullPolicy(), LookApproachConfig(camera_height_m=0.2))
+    fresh = trial_policy(base, 7)
+    assert type(fresh) is LookApproachPolicy and fresh is not base and fresh.cfg.camera_height_m == 0.2

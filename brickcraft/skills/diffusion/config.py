@@ -19,7 +19,7 @@ VARIANTS = ("brickcraft", "gi_dp")
 ENCODERS = ("small", "resnet18")
 PROPRIO_ROTATIONS = ("yaw", "quat")
 ACTION_FRAMES = ("relative", "absolute")
-ZOOM_SOURCES = ("workspace", "wrist", "look")
+ZOOM_SOURCES = ("workspace", "wrist", "look", "look_top")
 
 
 @dataclass
@@ -128,7 +128,9 @@ class DiffusionPolicyConfig:
         zoom_source: ``workspace`` (above) or ``wrist``: the fixed window of the 2x hand camera
             (:func:`brickcraft.skills.zoom.wrist_zoom`; any variant), or ``look``: the hand camera's window kept
             from the look pose (:mod:`brickcraft.skills.look`; any variant), with proprioception and actions in the
-            look frame (x/y relative to the end effector at the look pose).
+            look frame (x/y relative to the end effector at the look pose), or ``look_top``: that window resampled
+            as a world-aligned top view of the reference's designed top plane
+            (:func:`brickcraft.skills.look.top_view`), x/y relative to the point below the camera.
         obs_horizon: observation steps in the condition.
         pred_horizon: predicted action steps.
         action_horizon: executed action steps (``predict_action`` returns this many).
@@ -247,14 +249,21 @@ def small_look_config(**overrides: Any) -> DiffusionPolicyConfig:
     return small_config(**overrides)
 
 
-PRESETS = ("small", "small_zoom", "small_wrist_zoom", "small_look", "resnet18", "gi_dp", "gi_dp_resnet18",
+def small_look_top_config(**overrides: Any) -> DiffusionPolicyConfig:
+    """``small`` plus the look window as a world-aligned top view of the reference's top plane."""
+    overrides.setdefault("use_zoom", True)
+    overrides.setdefault("zoom_source", "look_top")
+    return small_config(**overrides)
+
+
+PRESETS = ("small", "small_zoom", "small_wrist_zoom", "small_look", "small_look_top", "resnet18", "gi_dp", "gi_dp_resnet18",
            "gi_dp_wrist_zoom", "gi_dp_look")
 
 
 def preset_config(name: str, **overrides: Any) -> DiffusionPolicyConfig:
     """Named configs for recipes: ``small`` (BrickCraft), ``small_zoom`` (BrickCraft with the zoom view, the CPU
     default since issue 15), ``small_wrist_zoom`` (BrickCraft with the wrist zoom), ``small_look`` (BrickCraft with
-    the look window, behind the look approach), ``resnet18`` (BrickCraft, paper
+    the look window, behind the look approach), ``small_look_top`` (the same window as a world-aligned top view), ``resnet18`` (BrickCraft, paper
     encoder), ``gi_dp`` / ``gi_dp_resnet18`` / ``gi_dp_wrist_zoom`` / ``gi_dp_look`` (the goal-image baseline with
     either encoder, or with the wrist zoom or the look window)."""
     if name not in PRESETS:
@@ -267,6 +276,8 @@ def preset_config(name: str, **overrides: Any) -> DiffusionPolicyConfig:
         return small_wrist_zoom_config(**overrides)
     if name.endswith("_look"):
         return small_look_config(**overrides)
+    if name.endswith("_look_top"):
+        return small_look_top_config(**overrides)
     return resnet18_config(**overrides) if name.endswith("resnet18") else small_config(**overrides)
 
 
