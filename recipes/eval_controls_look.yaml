@@ -28,10 +28,12 @@ executor: process
 workers: 2
 placements: 5
 start: staging
-checkpoint: brickcraft/skills/weights/policy_small_dim_look.pt
-gi_dp_checkpoint: brickcraft/skills/weights/policy_small_gi_dp_look.pt
+# not committed (they change no default): README, "The learned skill behind the look approach", rebuilds them
+checkpoint: outputs/look/train_dim/policy.pt
+gi_dp_checkpoint: outputs/look/train_gidp/policy.pt
 controls: [brickcraft, wrong_tau, blank_manual, blank_look, gi_dp, null_coarse, servo, servo_wrist, "null", scripted]
 preset: small_look                # the method's network: small + the hand camera's window from the look pose
+                                  # (small_look_top: the same window as a world-aligned top view)
 gi_dp_preset: gi_dp_look          # GI-DP with the same look window (no tau, no manual)
 policies:
   brickcraft: {checkpoint: "${checkpoint}", preset: "${preset}", approach: look}
