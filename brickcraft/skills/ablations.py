@@ -87,21 +87,20 @@ class Ablations:
                 out = np.asarray(fn(step), dtype=np.int64)
         return out
 
+    def _images(self, kind: str, image: np.ndarray) -> np.ndarray:
+        for n in self.names:
+            k, fn = ABLATIONS[n]
+            if k == kind:
+                image = fn(image)
+        return image
+
     def manual(self, manual: np.ndarray) -> np.ndarray:
         """uint8[H,W,3] the workspace image the network reads in place of ``manual``."""
-        for n in self.names:
-            kind, fn = ABLATIONS[n]
-            if kind == "manual":
-                manual = fn(manual)
-        return manual
+        return self._images("manual", manual)
 
     def look(self, window: np.ndarray) -> np.ndarray:
         """uint8[H,W,3] the look window the network reads in place of ``window``."""
-        for n in self.names:
-            kind, fn = ABLATIONS[n]
-            if kind == "look":
-                window = fn(window)
-        return window
+        return self._images("look", window)
 
     def __bool__(self) -> bool:
         return bool(self.names)
