@@ -134,18 +134,22 @@ class CoarseApproachPolicy:
         a privileged ``inner`` only)."""
         self._servo.reset(ctx, obs)
         self._ctx, self._fine, self._i, self._priv = ctx, False, 0, privileged
-        plate_z = float(ctx.calibration.plate_origin_m[2])
-        self.hover_m = hover_pose_m(self._servo.target_pos_m[:2], ctx.step, plate_z, self.cfg.clearance_m)
         cur = np.asarray(obs.proprio.ee_pos_m, dtype=float)
         from brickcraft.skills.learned import tool_yaw_rad
 
         yaw = float(obs.commanded[1]) if obs.commanded is not None else tool_yaw_rad(obs.proprio.ee_quat)
+        self.hover_m = self._hand_over_pose(ctx, yaw)
         lift = np.array([cur[0], cur[1], max(cur[2], float(self.hover_m[2]))])
         self._plan = sample_min_jerk(cur, yaw, [
             Waypoint(lift, yaw, 1.0, self.cfg.speed_mps, name="lift"),
             Waypoint(self.hover_m, yaw, 1.0, self.cfg.speed_mps, hold=self.cfg.hold, name="above")],
             ctx.calibration.control_hz)
         self.phase = "lift"
+
+    def _hand_over_pose(self, ctx: StepContext, yaw_rad: float) -> np.ndarray:
+        """float[3] where the carry ends and the inner policy takes over: the hover above the servo's estimate."""
+        plate_z = float(ctx.calibration.plate_origin_m[2])
+        return hover_pose_m(self._servo.target_pos_m[:2], ctx.step, plate_z, self.cfg.clearance_m)
 
     def act(self, obs: Observation) -> Action:
         if not self._fine and self._i >= len(self._plan):

@@ -29,7 +29,6 @@ from typing import Any
 import numpy as np
 
 from brickcraft.sim.interface import Observation, StepContext
-from brickcraft.sim.trajectory import Waypoint, sample_min_jerk
 from brickcraft.skills.approach import CoarseApproachConfig, CoarseApproachPolicy
 from brickcraft.skills.servo import designed_body_top_z_m, tau_offset_xy_m
 from brickcraft.skills.wrist_servo import look_pose_m
@@ -118,16 +117,13 @@ class LookFrame:
         self.look_xy_m = np.asarray(look_xy_m, dtype=np.float64).reshape(2)
 
     def proprio_in(self, proprio: np.ndarray) -> np.ndarray:
-        """float[..., 11] raw proprio -> the same with x/y relative to the look pose."""
+        """float[..., D] raw proprio or world-frame actions (both lead with x, y) -> x/y relative to the look."""
         p = np.array(proprio, dtype=np.float64, copy=True)
         p[..., :2] -= self.look_xy_m
         return p
 
-    def action_in(self, action: np.ndarray) -> np.ndarray:
-        """float[..., A] world-frame actions -> the look frame (the recorded demonstrations' labels)."""
-        a = np.array(action, dtype=np.float64, copy=True)
-        a[..., :2] -= self.look_xy_m
-        return a
+    #: the demonstrations' action labels go into the look frame the same way
+    action_in = proprio_in
 
     def action_out(self, action: np.ndarray) -> np.ndarray:
         """float[..., A] actions in the look frame -> world frame."""
@@ -157,24 +153,15 @@ class LookApproachPolicy(CoarseApproachPolicy):
 
     def reset(self, ctx: StepContext, obs: Observation, privileged: Any = None) -> None:
         """Estimate the reference from this frame and plan the carry to the look pose above it."""
-        self._servo.reset(ctx, obs)
-        self._ctx, self._fine, self._i, self._priv = ctx, False, 0, privileged
         self.look_rgb = self.look_xy_m = self.top_rgb = self.top_xy_m = None
+        super().reset(ctx, obs, privileged)
+
+    def _hand_over_pose(self, ctx: StepContext, yaw_rad: float) -> np.ndarray:
+        """The look pose above the reference the servo's estimate implies (tau inverted)."""
         step = ctx.step
         ref_xy = np.asarray(self._servo.target_pos_m[:2], dtype=float) - tau_offset_xy_m(
             step.tau, step.ref.type, step.ref.rot, step.tgt.type)
-        cur = np.asarray(obs.proprio.ee_pos_m, dtype=float)
-        from brickcraft.skills.learned import tool_yaw_rad
-
-        yaw = float(obs.commanded[1]) if obs.commanded is not None else tool_yaw_rad(obs.proprio.ee_quat)
-        cfg = self.cfg
-        look = look_pose_m(ref_xy, yaw, step, ctx.calibration, cfg.camera_height_m, cfg.clearance_m)
-        self.hover_m = look
-        lift = np.array([cur[0], cur[1], max(cur[2], float(look[2]))])
-        self._plan = sample_min_jerk(cur, yaw, [
-            Waypoint(lift, yaw, 1.0, cfg.speed_mps, name="lift"),
-            Waypoint(look, yaw, 1.0, cfg.speed_mps, hold=cfg.hold, name="above")], ctx.calibration.control_hz)
-        self.phase = "lift"
+        return look_pose_m(ref_xy, yaw_rad, step, ctx.calibration, self.cfg.camera_height_m, self.cfg.clearance_m)
 
     def act(self, obs: Observation):
         if not self._fine and self._i >= len(self._plan):

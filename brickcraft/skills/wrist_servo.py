@@ -179,8 +179,6 @@ class WristServoPolicy(ServoPolicy):
         super().reset(ctx, obs, mask_ref)  # the coarse target (and a plan the look replaces)
         self._ctx, self._look_done, self.refined = ctx, False, False
         step, calib = ctx.step, ctx.calibration
-        plate_z = float(calib.plate_origin_m[2])
-        self._ref_top = designed_body_top_z_m(step.ref, plate_z)
         self._coarse_ref_xy = self._ref_xy_from_target(self.target_pos_m)
         cur = np.asarray(obs.proprio.ee_pos_m, dtype=float)
         yaw = float(obs.commanded[1]) if obs.commanded is not None else 0.0
