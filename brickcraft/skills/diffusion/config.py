@@ -116,6 +116,41 @@ class EMAConfig:
 
 
 @dataclass
+class TargetHeadConfig:
+    """The target head (:mod:`.target_head`; ``policy.target_head.<key>``, needs ``zoom_source: look_top``).
+
+    Attributes:
+        enabled: regress the target from the top view and run the policy in the target frame.
+        channels: width of the first conv layers (the dilated ones have twice as many).
+        max_shift_px: training views are shifted by up to this many pixels each way (labels alike).
+        loss_weight: the head's smooth-L1 loss (in mm) is added to the diffusion loss with this weight.
+        batch: the head trains on the first this-many samples of each batch (top views repeat per episode).
+        m_per_px: the top view's scale (:func:`brickcraft.skills.look.top_view`).
+    """
+
+    enabled: bool = False
+    channels: int = 16
+    max_shift_px: int = 10
+    loss_weight: float = 0.05
+    batch: int = 32
+    m_per_px: float = 0.001
+
+    def validate(self) -> "TargetHeadConfig":
+        """Raise ValueError naming the first bad field; return self."""
+        if self.channels < 8 or self.channels % 8:
+            raise ValueError(f"target_head.channels must be a multiple of 8 (>= 8), got {self.channels}")
+        if self.max_shift_px < 0:
+            raise ValueError(f"target_head.max_shift_px must be >= 0, got {self.max_shift_px}")
+        if self.loss_weight <= 0:
+            raise ValueError(f"target_head.loss_weight must be > 0, got {self.loss_weight}")
+        if self.batch < 1:
+            raise ValueError(f"target_head.batch must be >= 1, got {self.batch}")
+        if self.m_per_px <= 0:
+            raise ValueError(f"target_head.m_per_px must be > 0, got {self.m_per_px}")
+        return self
+
+
+@dataclass
 class DiffusionPolicyConfig:
     """The whole policy.
 
@@ -140,6 +175,8 @@ class DiffusionPolicyConfig:
             the current (latest) observation step, the gripper command as is; ``predict_action`` adds the pose
             back. ``absolute``: world-frame actions as recorded. Relative chunks span a few centimetres instead
             of the whole workspace, so the min-max normalized targets resolve millimetres.
+        target_head: the target head (:class:`TargetHeadConfig`): with ``look_top``, x/y relative to the target it
+            regresses from the top view instead of the view's centre.
         seed: seeds weight init and the default inference noise stream.
     """
 
@@ -159,6 +196,7 @@ class DiffusionPolicyConfig:
     unet: UNetConfig = field(default_factory=UNetConfig)
     scheduler: SchedulerConfig = field(default_factory=SchedulerConfig)
     ema: EMAConfig = field(default_factory=EMAConfig)
+    target_head: TargetHeadConfig = field(default_factory=TargetHeadConfig)
 
     @property
     def use_tau(self) -> bool:
@@ -211,6 +249,11 @@ class DiffusionPolicyConfig:
             raise ValueError(f"zoom_source must be one of {ZOOM_SOURCES}, got {self.zoom_source!r}")
         if self.use_zoom and self.zoom_source == "workspace" and self.variant != "brickcraft":
             raise ValueError("use_zoom needs variant 'brickcraft' (the crop is centred on the grounded reference)")
+        if self.target_head.enabled:
+            self.target_head.validate()
+            if not (self.use_zoom and self.zoom_source == "look_top" and self.variant == "brickcraft"):
+                raise ValueError("target_head.enabled needs variant 'brickcraft' with use_zoom and zoom_source "
+                                 "'look_top' (the head reads the look's top view and tau); use preset small_look_target")
         if not self.use_workspace and self.variant == "brickcraft":
             raise ValueError("variant 'brickcraft' needs use_workspace=True "
                              "(the situated manual is its workspace view)")
@@ -256,14 +299,21 @@ def small_look_top_config(**overrides: Any) -> DiffusionPolicyConfig:
     return small_config(**overrides)
 
 
-PRESETS = ("small", "small_zoom", "small_wrist_zoom", "small_look", "small_look_top", "resnet18", "gi_dp", "gi_dp_resnet18",
-           "gi_dp_wrist_zoom", "gi_dp_look")
+def small_look_target_config(**overrides: Any) -> DiffusionPolicyConfig:
+    """``small_look_top`` with the target head: the policy runs relative to the target it regresses from the view."""
+    overrides.setdefault("target_head", TargetHeadConfig(enabled=True))
+    return small_look_top_config(**overrides)
+
+
+PRESETS = ("small", "small_zoom", "small_wrist_zoom", "small_look", "small_look_top", "small_look_target", "resnet18",
+           "gi_dp", "gi_dp_resnet18", "gi_dp_wrist_zoom", "gi_dp_look")
 
 
 def preset_config(name: str, **overrides: Any) -> DiffusionPolicyConfig:
     """Named configs for recipes: ``small`` (BrickCraft), ``small_zoom`` (BrickCraft with the zoom view, the CPU
     default since issue 15), ``small_wrist_zoom`` (BrickCraft with the wrist zoom), ``small_look`` (BrickCraft with
-    the look window, behind the look approach), ``small_look_top`` (the same window as a world-aligned top view), ``resnet18`` (BrickCraft, paper
+    the look window, behind the look approach), ``small_look_top`` (the same window as a world-aligned top view),
+    ``small_look_target`` (that view with the target head), ``resnet18`` (BrickCraft, paper
     encoder), ``gi_dp`` / ``gi_dp_resnet18`` / ``gi_dp_wrist_zoom`` / ``gi_dp_look`` (the goal-image baseline with
     either encoder, or with the wrist zoom or the look window)."""
     if name not in PRESETS:
@@ -278,6 +328,8 @@ def preset_config(name: str, **overrides: Any) -> DiffusionPolicyConfig:
         return small_look_config(**overrides)
     if name.endswith("_look_top"):
         return small_look_top_config(**overrides)
+    if name.endswith("_look_target"):
+        return small_look_target_config(**overrides)
     return resnet18_config(**overrides) if name.endswith("resnet18") else small_config(**overrides)
 
 

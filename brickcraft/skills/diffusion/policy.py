@@ -18,6 +18,7 @@ from .ema import EMA
 from .model import ConditionalUnet1D
 from .normalizer import MinMaxNormalizer
 from .scheduler import DDIMScheduler
+from .target_head import TargetHead, augment_views
 
 IMAGE_KEYS = ("ws_rgb", "wrist_rgb", "zoom_rgb", "goal_rgb")
 
@@ -48,7 +49,10 @@ class DiffusionPolicy(nn.Module):
             obs = ObservationConditioner(cfg)
             unet = ConditionalUnet1D(cfg.action_dim, obs.cond_dim, list(cfg.unet.down_dims), cfg.unet.kernel_size,
                                      cfg.unet.n_groups, cfg.unet.step_embed_dim)
-        self.nets = nn.ModuleDict({"obs": obs, "unet": unet})
+            nets = {"obs": obs, "unet": unet}
+            if cfg.target_head.enabled:
+                nets["target"] = TargetHead(cfg.target_head)
+        self.nets = nn.ModuleDict(nets)
         self.action_normalizer = MinMaxNormalizer(cfg.action_dim)
         self.proprio_normalizer = MinMaxNormalizer(cfg.proprio_dim)
         e = cfg.ema
@@ -134,7 +138,23 @@ class DiffusionPolicy(nn.Module):
         noise = torch.randn(x0.shape, generator=generator)
         t = torch.randint(0, self.scheduler.num_train_steps, (b,), generator=generator)
         x_t = self.scheduler.add_noise(x0, noise, t)
-        return F.mse_loss(self.nets["unet"](x_t, t, cond), noise)
+        loss = F.mse_loss(self.nets["unet"](x_t, t, cond), noise)
+        if cfg.target_head.enabled:
+            loss = loss + cfg.target_head.loss_weight * self._target_loss(batch, generator)
+        return loss
+
+    def _target_loss(self, batch: Mapping[str, Any], generator: torch.Generator | None) -> torch.Tensor:
+        """The target head's loss on the first ``target_head.batch`` samples' top views, augmented (labels alike)."""
+        th = self.config.target_head
+        missing = [k for k in ("ref_xy_m", "ref_cond") if k not in batch]
+        if missing:
+            raise KeyError(f"target_head needs batch{missing} (float[B, 2] and float[B, 4]; train on "
+                           f"look_frame='target')")
+        n = min(th.batch, len(batch["ref_xy_m"]))
+        views, labels, cond = augment_views(np.asarray(batch["zoom_rgb"])[:n, -1], np.asarray(batch["ref_xy_m"])[:n],
+                                            np.asarray(batch["ref_cond"])[:n], th.max_shift_px, th.m_per_px, generator)
+        return self.nets["target"].loss(torch.from_numpy(np.ascontiguousarray(views)), torch.from_numpy(cond),
+                                        torch.from_numpy(labels))
 
     def update_ema(self) -> None:
         """Blend the current weights into the EMA (call after each optimiser step)."""
@@ -145,6 +165,23 @@ class DiffusionPolicy(nn.Module):
     def inference_nets(self) -> nn.ModuleDict:
         """The weights used at inference: the EMA average when enabled."""
         return self.ema.averaged if self.ema is not None else self.nets  # type: ignore[return-value]
+
+    @torch.inference_mode()
+    def predict_reference_xy_m(self, top_rgb: np.ndarray, cond: np.ndarray) -> np.ndarray:
+        """The target head's reference centre ``float[2]`` (m) relative to the centre of one top view
+        ``uint8[H,W,3]``, given its ``cond: float[4]`` (:func:`.target_head.reference_cond`; inference weights;
+        ValueError without a target head)."""
+        if not self.config.target_head.enabled:
+            raise ValueError("predict_reference_xy_m: this policy has no target head (target_head.enabled is false)")
+        head = self.inference_nets()["target"]
+        was = head.training
+        head.eval()
+        try:
+            view = torch.as_tensor(np.asarray(top_rgb, dtype=np.uint8)[None])
+            c = torch.as_tensor(np.asarray(cond, dtype=np.float32).reshape(1, -1))
+            return head(view, c)[0].numpy().astype(np.float64)
+        finally:
+            head.train(was)
 
     @torch.inference_mode()
     def predict_action_sequence(self, obs: Mapping[str, Any], seed: int | None = None) -> np.ndarray:
