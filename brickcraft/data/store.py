@@ -444,7 +444,9 @@ class EpisodeStore:
                 :class:`~brickcraft.skills.look.LookFrame`), for a ``zoom_source: look`` policy; ``top``: ``zoom_rgb``
                 becomes the window's top view of the reference's designed top plane and x/y are relative to its
                 centre (:func:`~brickcraft.skills.look.top_view`; the plane from the episode's design file), for
-                ``zoom_source: look_top``; ``""``: neither.
+                ``zoom_source: look_top``; ``target``: that top view, with x/y relative to the demonstration's release
+                pose (:func:`release_xy_m`), and the target head's label and condition
+                (:func:`episode_reference_label`; :mod:`brickcraft.skills.diffusion.target_head`); ``""``: none.
         """
         from brickcraft.skills.look import LookFrame
         from brickcraft.skills.diffusion.dataset import EpisodeDataset
@@ -474,12 +476,17 @@ class EpisodeStore:
         for r in refs:
             a = r.load(("ws_rgb", "wrist_rgb", "proprio", "action", "tau") + (("zoom_rgb",) if zoom else ())
                        + (("look_xy_m",) if look_frame else ()))
-            if look_frame == "top":
+            if look_frame in ("top", "target"):
                 view, centre = episode_top_view(r.info, a["zoom_rgb"][0], a["proprio"][0])
                 a["zoom_rgb"] = np.repeat(view[None], len(a["zoom_rgb"]), axis=0)
+                if look_frame == "target":
+                    release = release_xy_m(a["action"])
+                    a["ref_xy_m"], a["ref_cond"] = episode_reference_label(r.info, release - centre)
+                    centre = release
                 a["look_xy_m"] = np.repeat(centre[None], len(a["zoom_rgb"]), axis=0)
             elif look_frame not in ("", "window"):
-                raise StoreError(f"as_training_dataset: look_frame must be '', 'window' or 'top', got {look_frame!r}")
+                raise StoreError(f"as_training_dataset: look_frame must be '', 'window', 'top' or 'target', got "
+                                 f"{look_frame!r}")
             if look_frame:
                 frame = LookFrame(a.pop("look_xy_m")[0])
                 a["proprio"] = frame.proprio_in(a["proprio"]).astype(np.float32)
@@ -496,15 +503,18 @@ class EpisodeStore:
         return EpisodeDataset(eps)
 
 
-def episode_top_view(info: dict, window: np.ndarray, proprio0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The top view of a look demonstration's kept ``window`` (:func:`brickcraft.skills.look.top_view`), from the
-    first recorded proprio (the look pose) and the reference's designed top in the episode's design file."""
+def release_xy_m(action: np.ndarray) -> np.ndarray:
+    """float[2]: the commanded x/y (m) at a demonstration's first opening command (``action: float[T, 5]``, the
+    gripper last; its last step when it never opens): where the expert put the brick down."""
+    act = np.asarray(action, dtype=np.float64)
+    opened = np.nonzero(act[:, 4] < 0.5)[0]
+    return act[opened[0] if len(opened) else len(act) - 1, :2].copy()
+
+
+def _episode_step(info: dict):
+    """The plan step of a demonstration, from the design file its index entry names (its reference checked)."""
     from brickcraft.execution.cases import as_skill_case
     from brickcraft.reasoning.evalset import load_eval_case
-    from brickcraft.sim.geometry import PLATE_ORIGIN_M
-    from brickcraft.sim.interface import Calibration
-    from brickcraft.skills.look import top_view
-    from brickcraft.skills.servo import designed_body_top_z_m
 
     case_file = info.get("case_file")
     if not case_file:
@@ -513,6 +523,32 @@ def episode_top_view(info: dict, window: np.ndarray, proprio0: np.ndarray) -> tu
     if info.get("ref_id") is not None and step.ref.id != info["ref_id"]:
         raise StoreError(f"episode {info.get('episode')}: {case_file}'s reference is {step.ref.id!r}, the index says "
                          f"{info['ref_id']!r}")
+    return step
+
+
+def episode_reference_label(info: dict, release_from_centre_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The target head's label and condition for a look demonstration: ``ref_xy_m`` float32[2], the release pose
+    (relative to the top view's centre) less tau's designed offset (where the reference's top-face centre is, up to
+    how the brick sits in the hand), and ``ref_cond`` float32[4] (the reference's colour and shape)."""
+    from brickcraft.bricks.colors import rgb
+    from brickcraft.skills.diffusion.target_head import reference_cond
+    from brickcraft.skills.servo import tau_offset_xy_m
+
+    step = _episode_step(info)
+    off = tau_offset_xy_m(step.tau, step.ref.type, step.ref.rot, step.tgt.type)
+    ref_xy = (np.asarray(release_from_centre_m, dtype=np.float64) - off).astype(np.float32)
+    return ref_xy, reference_cond(rgb(step.ref.color), step.tau.ref_shape == "2x4")
+
+
+def episode_top_view(info: dict, window: np.ndarray, proprio0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The top view of a look demonstration's kept ``window`` (:func:`brickcraft.skills.look.top_view`), from the
+    first recorded proprio (the look pose) and the reference's designed top in the episode's design file."""
+    from brickcraft.sim.geometry import PLATE_ORIGIN_M
+    from brickcraft.sim.interface import Calibration
+    from brickcraft.skills.look import top_view
+    from brickcraft.skills.servo import designed_body_top_z_m
+
+    step = _episode_step(info)
     fields = {f: getattr(Calibration, f) for f in ("wrist_cam_offset_m", "wrist_fov_deg")}
     calib = type("WristCalibration", (), fields)()
     z = designed_body_top_z_m(step.ref, float(PLATE_ORIGIN_M[2]))

@@ -12,6 +12,8 @@ key             dtype / shape           meaning
 ``tau``         ``int[6]``              tx, ty, tz, ttheta, ref_is_2x4, tgt_is_2x4
 ``zoom_rgb``    ``uint8[T, H, W, 3]``   optional: 3x crop of the workspace camera around the reference (use_zoom)
 ``goal_rgb``    ``uint8[H, W, 3]``      optional: rendered goal image of the step (gi_dp)
+``ref_xy_m``    ``float[2]``            optional: the target head's label, m (:mod:`.target_head`)
+``ref_cond``    ``float[4]``            optional: the target head's condition (the reference's colour, shape)
 ==============  ======================  ===========================================================
 """
 
@@ -48,6 +50,9 @@ def _check_episode(i: int, ep: dict[str, Any]) -> None:
         raise ValueError(f"episode {i}: action must be float[T, A], got {list(ep['action'].shape)}")
     if np.asarray(ep["tau"]).shape != (6,):
         raise ValueError(f"episode {i}: tau must be int[6], got shape {np.asarray(ep['tau']).shape}")
+    for key, n in (("ref_xy_m", 2), ("ref_cond", 4)):
+        if key in ep and np.asarray(ep[key]).shape != (n,):
+            raise ValueError(f"episode {i}: {key} must be float[{n}], got shape {np.asarray(ep[key]).shape}")
     goal = ep.get("goal_rgb")
     if goal is not None and (goal.dtype != np.uint8 or goal.ndim != 3 or goal.shape[-1] != 3):
         raise ValueError(f"episode {i}: goal_rgb must be uint8[H, W, 3], got {goal.dtype}{list(goal.shape)}")
@@ -91,7 +96,7 @@ class EpisodeDataset:
         h = hashlib.sha256()
         for ep in self.episodes:
             h.update(repr((len(ep["action"]), ep["ws_rgb"].shape[1:], ep["wrist_rgb"].shape[1:])).encode())
-            for key in ("action", "proprio", "tau"):
+            for key in ("action", "proprio", "tau") + tuple(k for k in ("ref_xy_m", "ref_cond") if k in ep):
                 h.update(np.ascontiguousarray(np.asarray(ep[key], dtype=np.float64)).tobytes())
         return h.hexdigest()[:16]
 
@@ -158,6 +163,9 @@ class SequenceSampler:
             out["goal_rgb"] = ep["goal_rgb"]
         if "zoom_rgb" in ep:
             out["zoom_rgb"] = ep["zoom_rgb"][obs_steps]
+        for key in ("ref_xy_m", "ref_cond"):
+            if key in ep:
+                out[key] = np.asarray(ep[key], dtype=np.float32)
         return out
 
     def all_action_chunks(self) -> tuple[np.ndarray, np.ndarray]:
