@@ -251,6 +251,11 @@ class LearnedPolicy(ControlledPolicy):
         self._zoom_centre: np.ndarray | None = None
         self._look_rgb: np.ndarray | None = None
         self._look: LookFrame | None = None
+        #: a target-head checkpoint's frame origin before its prediction is added (the top view's centre)
+        self._look_centre_m: np.ndarray | None = None
+        #: the target head's last reference and target, relative to the top view's centre (m)
+        self.reference_xy_m: np.ndarray | None = None
+        self.target_xy_m: np.ndarray | None = None
         execute = int(self.cfg.sampler.execute_steps)
         if not 0 <= execute <= int(pc.action_horizon):
             raise ValueError(f"learned policy: sampler.execute_steps={execute} must be in "
@@ -297,6 +302,7 @@ class LearnedPolicy(ControlledPolicy):
             look_rgb, look_xy_m = top_rgb, top_xy_m
         self._look_rgb = np.asarray(look_rgb, dtype=np.uint8)
         self._look = LookFrame(look_xy_m)
+        self._look_centre_m = np.asarray(look_xy_m, dtype=np.float64).reshape(2).copy()
 
     def reset(self, ctx: StepContext, obs: Observation) -> None:
         """Start a skill execution for the step of ``ctx`` at observation ``obs``."""
@@ -329,7 +335,10 @@ class LearnedPolicy(ControlledPolicy):
             self.history.reset(goal_rgb=np.asarray(self.reference.rgb_after, dtype=np.uint8))
             self.history.tau = None
             return
-        self.history.reset(tau=self.ablations.tau(step))
+        tau = self.ablations.tau(step)
+        if getattr(self.policy.config, "target_head", None) is not None and self.policy.config.target_head.enabled:
+            self._look = LookFrame(self._target_frame_origin(step, tau))
+        self.history.reset(tau=tau)
 
     def act(self, obs: Observation) -> Action:
         """One 10 Hz action from the current observation (predicts a new chunk when the queue is empty)."""
@@ -371,6 +380,20 @@ class LearnedPolicy(ControlledPolicy):
                                  self.action_horizon)
 
     # -- internals ---------------------------------------------------------------------------------------------
+    def _target_frame_origin(self, step: Any, tau: np.ndarray) -> np.ndarray:
+        """float[2] (m): the reference the target head finds in the (ablated) top view, plus the designed offset
+        of the (ablated) tau; once per execution (:mod:`brickcraft.skills.diffusion.target_head`)."""
+        from brickcraft.bricks.colors import rgb
+        from brickcraft.bricks.tau import Tau
+        from brickcraft.skills.diffusion.target_head import reference_cond
+        from brickcraft.skills.servo import tau_offset_xy_m
+
+        cond = reference_cond(rgb(step.ref.color), step.tau.ref_shape == "2x4")
+        self.reference_xy_m = self.policy.predict_reference_xy_m(self.ablations.look(self._look_rgb), cond)
+        t = Tau.from_paper([int(v) for v in tau], step.tau.ref_shape, step.tau.tgt_shape)
+        self.target_xy_m = self.reference_xy_m + tau_offset_xy_m(t, step.ref.type, step.ref.rot, step.tgt.type)
+        return self._look_centre_m + self.target_xy_m
+
     def _predict(self, obs: dict) -> np.ndarray:
         """One chunk; with ``samples > 1`` the per-step median of that many denoised chunks (one encoder pass)."""
         s = self.cfg.sampler
