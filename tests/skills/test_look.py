@@ -111,6 +111,18 @@ def test_look_settings_and_checkpoints_are_checked(tmp_path):
         pol.inner.reset(type("C", (), {"step": spec_step()})(), None)
 
 
+def stub_observation(ee_pos_m: np.ndarray):
+    """An observation with black workspace, wrist and manual images and the hand at ``ee_pos_m``, tool down."""
+    from types import SimpleNamespace
+
+    ee = np.asarray(ee_pos_m, dtype=float)
+    proprio = SimpleNamespace(ee_pos_m=ee, ee_quat=np.array([1.0, 0.0, 0.0, 0.0]),
+                              as_array=lambda: np.concatenate([ee, [1.0, 0.0, 0.0, 0.0], [0.03], [0.0, 0.0, 0.0]]))
+    frame = SimpleNamespace(rgb=np.zeros((96, 96, 3), np.uint8))
+    return SimpleNamespace(proprio=proprio, frames={"workspace": frame, "wrist": frame}, commanded=None,
+                           manual=SimpleNamespace(rgb=np.zeros((96, 96, 3), np.uint8)))
+
+
 def spec_step():
     (spec,) = skill_trial_specs([load_eval_case("designs/eval/stack_seen_00.yaml")], SimConfig(), 1, 1)
     return spec.case.plan_step()
@@ -164,8 +176,6 @@ class _StayNet:
 
 
 def test_the_learned_policy_reads_and_acts_in_the_look_frame():
-    from types import SimpleNamespace
-
     from brickcraft.skills.learned import LearnedPolicy
 
     net = _StayNet()
@@ -176,11 +186,7 @@ def test_the_learned_policy_reads_and_acts_in_the_look_frame():
     pol.set_look(window, look_xy)
     step = spec_step()
     ee = np.array([0.43, -0.01, 0.2])
-    proprio = SimpleNamespace(ee_pos_m=ee, ee_quat=np.array([1.0, 0.0, 0.0, 0.0]),
-                              as_array=lambda: np.concatenate([ee, [1.0, 0.0, 0.0, 0.0], [0.03], [0.0, 0.0, 0.0]]))
-    frame = SimpleNamespace(rgb=np.zeros((96, 96, 3), np.uint8))
-    obs = SimpleNamespace(proprio=proprio, frames={"workspace": frame, "wrist": frame}, commanded=None,
-                          manual=SimpleNamespace(rgb=np.zeros((96, 96, 3), np.uint8)))
+    obs = stub_observation(ee)
     pol.reset(type("C", (), {"step": step})(), obs)
     a = pol.act(obs)
     assert np.allclose(net.seen_proprio[:2], ee[:2] - look_xy) and net.seen_proprio[2] == pytest.approx(ee[2])

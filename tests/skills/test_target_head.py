@@ -1,8 +1,6 @@
-"""The target head (skills.diffusion.target_head): the target regressed from the look's top view and tau."""
+"""The target head (skills.diffusion.target_head): the reference found in the look's top view, the target by tau."""
 
 from __future__ import annotations
-
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -140,7 +138,7 @@ class _TargetNet:
 @pytest.mark.parametrize("ablate", [None, "blank_look", "wrong_tau"])
 def test_the_learned_policy_runs_relative_to_the_target_its_head_reads(ablate):
     from brickcraft.skills.learned import LearnedConfig, LearnedPolicy
-    from tests.skills.test_look import spec_step
+    from tests.skills.test_look import spec_step, stub_observation
 
     net = _TargetNet()
     cfg = LearnedConfig(rules={"velocity_limit": {"enabled": False}}, ablations=[ablate] if ablate else [])
@@ -150,11 +148,7 @@ def test_the_learned_policy_runs_relative_to_the_target_its_head_reads(ablate):
     pol.set_look(np.zeros((96, 96, 3), np.uint8), np.zeros(2), top, centre)
     step = spec_step()
     ee = np.array([0.43, -0.01, 0.2])
-    proprio = SimpleNamespace(ee_pos_m=ee, ee_quat=np.array([1.0, 0.0, 0.0, 0.0]),
-                              as_array=lambda: np.concatenate([ee, [1.0, 0.0, 0.0, 0.0], [0.03], [0.0, 0.0, 0.0]]))
-    frame = SimpleNamespace(rgb=np.zeros((96, 96, 3), np.uint8))
-    obs = SimpleNamespace(proprio=proprio, frames={"workspace": frame, "wrist": frame}, commanded=None,
-                          manual=SimpleNamespace(rgb=np.zeros((96, 96, 3), np.uint8)))
+    obs = stub_observation(ee)
     pol.reset(type("C", (), {"step": step})(), obs)
     a = pol.act(obs)
     ref = np.array([0.0, 0.03]) if ablate == "blank_look" else np.array([0.012, -0.004])
