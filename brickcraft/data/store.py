@@ -23,6 +23,7 @@ The strict readers and the settings comparison live in :mod:`brickcraft.data.sto
 from __future__ import annotations
 
 import fcntl
+import functools
 import hashlib
 import json
 import re
@@ -511,15 +512,21 @@ def release_xy_m(action: np.ndarray) -> np.ndarray:
     return act[opened[0] if len(opened) else len(act) - 1, :2].copy()
 
 
-def _episode_step(info: dict):
-    """The plan step of a demonstration, from the design file its index entry names (its reference checked)."""
+@functools.lru_cache(maxsize=256)
+def _case_step(case_file: str):
+    """The plan step of a case's design file, read once per process (a store's episodes share a few dozen)."""
     from brickcraft.execution.cases import as_skill_case
     from brickcraft.reasoning.evalset import load_eval_case
 
+    return as_skill_case(load_eval_case(case_file)).plan_step()
+
+
+def _episode_step(info: dict):
+    """The plan step of a demonstration, from the design file its index entry names (its reference checked)."""
     case_file = info.get("case_file")
     if not case_file:
         raise StoreError(f"episode {info.get('episode')}: no case_file in the index (the top view needs the design)")
-    step = as_skill_case(load_eval_case(case_file)).plan_step()
+    step = _case_step(str(case_file))
     if info.get("ref_id") is not None and step.ref.id != info["ref_id"]:
         raise StoreError(f"episode {info.get('episode')}: {case_file}'s reference is {step.ref.id!r}, the index says "
                          f"{info['ref_id']!r}")
