@@ -102,7 +102,10 @@ def demonstrator(job: DemoJob, trial: SkillTrialJob) -> Any:
 
 
 def record_demo(job: DemoJob, store: EpisodeStore | None = None) -> dict:
-    """Record one demonstration (or return the existing entry when the store already has it: resume)."""
+    """Record one demonstration (or return the existing entry when the store already has it: resume).
+
+    When the expert runs no cycle (the approach before it failed: ``start: coarse`` / ``look``), nothing is stored
+    and the entry says ``"recorded": False`` with the failure; a rerun tries that episode again."""
     s = job.settings
     store = store or EpisodeStore.create(job.store, (s.image_size, s.image_size), recording=recording_settings(s))
     done = store.entry(job.episode)
@@ -119,15 +122,19 @@ def record_demo(job: DemoJob, store: EpisodeStore | None = None) -> dict:
     r = run_job(trial, RecordingPolicy(demonstrator(job, trial), rec, masks=s.masks, zoom=s.zoom,
                                        zoom_source=s.zoom_source, seed=job.seed))
     wall = time.perf_counter() - t0
-    if len(rec) == 0:
-        raise RuntimeError(f"demo {job.episode} ({job.case.name}, seed {job.seed}): the expert ran no cycle "
-                           f"(failure {r.failure})")
     tau = step.tau.paper()
     info = {"case": job.case.name, "case_file": job.case_file, "structure": job.case.base.name,
             "ref_id": step.ref.id if step.ref is not None else None, "target_id": step.tgt.id,
             "skill": job.case.skill, "split": job.case.split, "seed": job.seed, "success": bool(r.success),
             "failure": r.failure, "cycles": int(r.cycles), "wall_s": round(wall, 3), "start": s.start,
             "start_to_target_xy_m": r.start_to_target_xy_m}
+    if len(rec) == 0:
+        # the approach before the expert failed (e.g. the look's perception): nothing to learn from, but the
+        # collection goes on and the summary counts it as a failed, unrecorded demonstration
+        if r.success:
+            raise RuntimeError(f"demo {job.episode} ({job.case.name}, seed {job.seed}): a success without one "
+                               "recorded cycle")
+        return {**info, "episode": job.episode, "tau": tau, "steps": 0, "recorded": False}
     return rec.finalize(store, job.episode, tau, info)
 
 

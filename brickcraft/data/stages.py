@@ -126,8 +126,8 @@ class CollectEpisodeStage(Stage):
 
 
 def _rate(entries: list[dict]) -> float:
-    new = [e["wall_s"] for e in entries if not e.get("resumed") and "wall_s" in e]
-    return 60.0 / float(np.mean(new)) if new else 0.0
+    new = [e["wall_s"] for e in entries if not e.get("resumed") and e.get("recorded", True) and "wall_s" in e]
+    return 60.0 / float(np.mean(new)) if new and float(np.mean(new)) > 0 else 0.0
 
 
 @register("collect.summary")
@@ -141,7 +141,13 @@ class CollectSummaryStage(Stage):
 
     def run(self, ctx: Any, entries: list[dict], store: str) -> dict[str, Any]:
         st = EpisodeStore(store)
+        lost = [e for e in entries if e.get("recorded") is False]
+        if lost and getattr(ctx, "log", None) is not None:
+            ctx.log.warning("collect.summary: %d demonstration(s) not recorded (the approach before the expert "
+                            "failed): %s", len(lost), ", ".join(f"{e['episode']} {e['case']} ({e['failure']})"
+                                                                 for e in lost))
         m: dict[str, float] = {"demos/episodes": len(entries), "demos/new": sum(not e.get("resumed") for e in entries),
+                               "demos/unrecorded": len(lost),
                                "demos/success_rate": float(np.mean([bool(e["success"]) for e in entries]))
                                if entries else 0.0,
                                "demos/steps": int(sum(e["steps"] for e in entries)),

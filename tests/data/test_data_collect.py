@@ -162,3 +162,21 @@ def test_resume_with_other_recording_settings_is_refused_before_recording(tmp_pa
         collect_demos(root, cases, 1, settings=DemoSettings(dart_xy_mm=1.5))
     with pytest.raises(StoreError, match="image_size: stored 96, asked 64"):
         record_demo(plan_demo_jobs(cases, 1, 0, root, DemoSettings(image_size=64))[0])
+
+
+def test_a_demonstration_whose_approach_fails_is_counted_not_fatal(tmp_path, monkeypatch):
+    import brickcraft.data.collect as collect
+    from brickcraft.data import stages as data_stages
+
+    class NoCycle:
+        success, failure, cycles, start_to_target_xy_m = False, "perception", 0, 0.05
+
+    monkeypatch.setattr(collect, "run_job", lambda *a, **k: NoCycle())
+    (case, design), = seen_cases(EVAL, ["stack"])[:1]
+    (job,) = plan_demo_jobs([case], 1, 0, tmp_path / "ds", DemoSettings(start="look", zoom=2, zoom_source="look"),
+                            case_files=[design])
+    e = record_demo(job)
+    assert e["recorded"] is False and e["failure"] == "perception" and not e["success"] and e["steps"] == 0
+    assert EpisodeStore(tmp_path / "ds").episodes(success=None) == []  # nothing half-written
+    out = data_stages.CollectSummaryStage().run(None, [e], str(tmp_path / "ds"))
+    assert out["metrics"]["demos/unrecorded"] == 1 and out["metrics"]["demos/success_rate"] == 0.0
