@@ -34,7 +34,8 @@ gi_dp_checkpoint: outputs/look/train_gidp/policy.pt
 controls: [brickcraft, wrong_tau, blank_manual, blank_look, gi_dp, null_coarse, servo, servo_wrist, "null", scripted]
 preset: small_look                # the method's network: small + the hand camera's window from the look pose
                                   # (small_look_top: the same window as a world-aligned top view;
-                                  # small_look_target: that view with the target head, the policy in the target frame)
+                                  # small_look_target: that view with the target head, the policy in the target frame;
+                                  # small_look_target_abs: z in that frame too, absolute positions there)
 gi_dp_preset: gi_dp_look          # GI-DP with the same look window (no tau, no manual)
 policies:
   brickcraft: {checkpoint: "${checkpoint}", preset: "${preset}", approach: look}

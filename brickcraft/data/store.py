@@ -447,7 +447,9 @@ class EpisodeStore:
                 centre (:func:`~brickcraft.skills.look.top_view`; the plane from the episode's design file), for
                 ``zoom_source: look_top``; ``target``: that top view, with x/y relative to the demonstration's release
                 pose (:func:`release_xy_m`), and the target head's label and condition
-                (:func:`episode_reference_label`; :mod:`brickcraft.skills.diffusion.target_head`); ``""``: none.
+                (:func:`episode_reference_label`; :mod:`brickcraft.skills.diffusion.target_head`); ``target_xyz``:
+                the same with z relative to the target's designed body top (:func:`episode_target_top_z_m`);
+                ``""``: none.
         """
         from brickcraft.skills.look import LookFrame
         from brickcraft.skills.diffusion.dataset import EpisodeDataset
@@ -477,19 +479,22 @@ class EpisodeStore:
         for r in refs:
             a = r.load(("ws_rgb", "wrist_rgb", "proprio", "action", "tau") + (("zoom_rgb",) if zoom else ())
                        + (("look_xy_m",) if look_frame else ()))
-            if look_frame in ("top", "target"):
+            z0 = 0.0
+            if look_frame in ("top", "target", "target_xyz"):
                 view, centre = episode_top_view(r.info, a["zoom_rgb"][0], a["proprio"][0])
                 a["zoom_rgb"] = np.repeat(view[None], len(a["zoom_rgb"]), axis=0)
-                if look_frame == "target":
+                if look_frame.startswith("target"):
                     release = release_xy_m(a["action"])
                     a["ref_xy_m"], a["ref_cond"] = episode_reference_label(r.info, release - centre)
                     centre = release
+                if look_frame == "target_xyz":
+                    z0 = episode_target_top_z_m(r.info)
                 a["look_xy_m"] = np.repeat(centre[None], len(a["zoom_rgb"]), axis=0)
             elif look_frame not in ("", "window"):
-                raise StoreError(f"as_training_dataset: look_frame must be '', 'window', 'top' or 'target', got "
-                                 f"{look_frame!r}")
+                raise StoreError(f"as_training_dataset: look_frame must be '', 'window', 'top', 'target' or "
+                                 f"'target_xyz', got {look_frame!r}")
             if look_frame:
-                frame = LookFrame(a.pop("look_xy_m")[0])
+                frame = LookFrame(a.pop("look_xy_m")[0], z0)
                 a["proprio"] = frame.proprio_in(a["proprio"]).astype(np.float32)
                 a["action"] = frame.action_in(a["action"]).astype(np.float32)
             if layer is not None:
@@ -545,6 +550,16 @@ def episode_reference_label(info: dict, release_from_centre_m: np.ndarray) -> tu
     off = tau_offset_xy_m(step.tau, step.ref.type, step.ref.rot, step.tgt.type)
     ref_xy = (np.asarray(release_from_centre_m, dtype=np.float64) - off).astype(np.float32)
     return ref_xy, reference_cond(rgb(step.ref.color), step.tau.ref_shape == "2x4")
+
+
+def episode_target_top_z_m(info: dict) -> float:
+    """The designed body top (m) of a demonstration's target, from its reference and tau (the origin of z in the
+    ``target_xyz`` frame; :func:`brickcraft.skills.servo.designed_target_top_z_m`)."""
+    from brickcraft.sim.geometry import PLATE_ORIGIN_M
+    from brickcraft.skills.servo import designed_target_top_z_m
+
+    step = _episode_step(info)
+    return designed_target_top_z_m(step.ref, step.tau.dz, float(PLATE_ORIGIN_M[2]))
 
 
 def episode_top_view(info: dict, window: np.ndarray, proprio0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

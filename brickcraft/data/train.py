@@ -95,9 +95,9 @@ def command_line() -> str:
 
 def load_dataset(store: Any, s: TrainSettings, variant: str, zoom: bool = False, look_frame: str = ""):
     """The store's episodes as an ``EpisodeDataset`` for ``variant`` (``brickcraft`` | ``gi_dp``); ``zoom``: with
-    the recorded ``zoom_rgb`` view (a ``use_zoom`` policy); ``look_frame``: ``window`` | ``top`` | ``target``,
-    proprio and actions in the look frame (a ``zoom_source: look`` | ``look_top`` policy, ``target`` with the target
-    head; ``EpisodeStore.as_training_dataset``)."""
+    the recorded ``zoom_rgb`` view (a ``use_zoom`` policy); ``look_frame``: ``window`` | ``top`` | ``target`` |
+    ``target_xyz``, proprio and actions in the look frame (a ``zoom_source: look`` | ``look_top`` policy, ``target``
+    with the target head, ``target_xyz`` with its ``frame_z``; ``EpisodeStore.as_training_dataset``)."""
     skills = list(s.skills) or None
     s.overlay = s.overlay.removeprefix("overlay.")  # a style name or the overlay group's stage name
     if variant == "gi_dp":
@@ -145,7 +145,8 @@ def train_from_store(store: Any, s: TrainSettings, out_dir: str | Path, seed: in
         if held != {"look_top": "look"}.get(cfg.zoom_source, cfg.zoom_source):  # the top view is made from it
             raise ValueError(f"train: the policy reads the {cfg.zoom_source} zoom but {getattr(store, 'root', store)} "
                              f"recorded the {held} one (collect with collect.zoom_source={cfg.zoom_source})")
-    frames = {"look": "window", "look_top": "target" if cfg.target_head.enabled else "top"}
+    target = "target_xyz" if cfg.target_head.frame_z else "target"
+    frames = {"look": "window", "look_top": target if cfg.target_head.enabled else "top"}
     dataset = load_dataset(store, s, cfg.variant, zoom=bool(cfg.use_zoom),
                            look_frame=frames.get(cfg.zoom_source, "") if cfg.use_zoom else "")
     tc = TrainConfig(steps=s.steps, batch_size=s.batch_size, lr=s.lr, warmup_steps=s.warmup_steps,

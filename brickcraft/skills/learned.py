@@ -117,6 +117,9 @@ class LearnedConfig:
             hand-camera window the network keeps (:mod:`brickcraft.skills.look`; ``look`` demonstrations).
         coarse: the coarse approach's settings (:class:`~brickcraft.skills.approach.CoarseApproachConfig`).
         look: the look approach's settings (``approach: look``; :class:`~brickcraft.skills.look.LookApproachConfig`).
+        snap_target: a target-head checkpoint's target frame snapped to the baseplate's stud grid (its fixed
+            calibration and the target's designed footprint, as ``servo_wrist`` snaps its target): a head within
+            half a stud of the truth then gives the exact lattice point. Off by default.
     """
 
     checkpoint: str = ""
@@ -134,6 +137,7 @@ class LearnedConfig:
     approach: str = "staging"
     coarse: CoarseApproachConfig = field(default_factory=CoarseApproachConfig)
     look: LookApproachConfig = field(default_factory=LookApproachConfig)
+    snap_target: bool = False
 
     def __post_init__(self) -> None:
         coerce_nested(self)  # YAML / Hydra hand the nested groups over as plain mappings
@@ -337,7 +341,7 @@ class LearnedPolicy(ControlledPolicy):
             return
         tau = self.ablations.tau(step)
         if getattr(self.policy.config, "target_head", None) is not None and self.policy.config.target_head.enabled:
-            self._look = LookFrame(self._target_frame_origin(step, tau))
+            self._look = self._target_frame(step, tau, ctx)
         self.history.reset(tau=tau)
 
     def act(self, obs: Observation) -> Action:
@@ -380,19 +384,29 @@ class LearnedPolicy(ControlledPolicy):
                                  self.action_horizon)
 
     # -- internals ---------------------------------------------------------------------------------------------
-    def _target_frame_origin(self, step: Any, tau: np.ndarray) -> np.ndarray:
-        """float[2] (m): the reference the target head finds in the (ablated) top view, plus the designed offset
-        of the (ablated) tau; once per execution (:mod:`brickcraft.skills.diffusion.target_head`)."""
+    def _target_frame(self, step: Any, tau: np.ndarray, ctx: StepContext) -> LookFrame:
+        """The target frame, once per execution (:mod:`brickcraft.skills.diffusion.target_head`): x/y at the
+        reference the target head finds in the (ablated) top view plus the designed offset of the (ablated) tau,
+        snapped to the baseplate's stud grid with ``snap_target``; z at that tau's designed target top with the
+        head's ``frame_z`` (else 0: world z)."""
         from brickcraft.bricks.colors import rgb
         from brickcraft.bricks.tau import Tau
         from brickcraft.skills.diffusion.target_head import reference_cond
-        from brickcraft.skills.servo import tau_offset_xy_m
+        from brickcraft.skills.servo import designed_target_top_z_m, snap_to_grid_xy_m, tau_offset_xy_m
 
         cond = reference_cond(rgb(step.ref.color), step.tau.ref_shape == "2x4")
         self.reference_xy_m = self.policy.predict_reference_xy_m(self.ablations.look(self._look_rgb), cond)
         t = Tau.from_paper([int(v) for v in tau], step.tau.ref_shape, step.tau.tgt_shape)
         self.target_xy_m = self.reference_xy_m + tau_offset_xy_m(t, step.ref.type, step.ref.rot, step.tgt.type)
-        return self._look_centre_m + self.target_xy_m
+        origin = self._look_centre_m + self.target_xy_m
+        if self.cfg.snap_target:
+            tgt_t = step.tgt.type
+            foot = tgt_t.footprint((step.ref.rot + int(t.dtheta)) % 4)
+            origin = snap_to_grid_xy_m(origin, foot, ctx.calibration.plate_origin_m, tgt_t.pitch_m)
+            self.target_xy_m = origin - self._look_centre_m
+        if not self.policy.config.target_head.frame_z:
+            return LookFrame(origin)
+        return LookFrame(origin, designed_target_top_z_m(step.ref, t.dz, float(ctx.calibration.plate_origin_m[2])))
 
     def _predict(self, obs: dict) -> np.ndarray:
         """One chunk; with ``samples > 1`` the per-step median of that many denoised chunks (one encoder pass)."""

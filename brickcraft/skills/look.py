@@ -110,16 +110,19 @@ def top_view(window: np.ndarray, ee_pos_m: np.ndarray, ee_quat_xyzw: np.ndarray,
 class LookFrame:
     """The look frame's pre- and post-processing: x/y of proprioception and actions relative to ``look_xy_m``.
 
-    z stays in the world frame (the layers' designed heights are plan symbols); yaw and the gripper unchanged.
+    z relative to ``z_m`` (0: z stays in the world frame; a target frame passes the target's designed body top, from
+    plan symbols and the fixed plate height); yaw and the gripper unchanged.
     """
 
-    def __init__(self, look_xy_m: np.ndarray) -> None:
+    def __init__(self, look_xy_m: np.ndarray, z_m: float = 0.0) -> None:
         self.look_xy_m = np.asarray(look_xy_m, dtype=np.float64).reshape(2)
+        self.z_m = float(z_m)
 
     def proprio_in(self, proprio: np.ndarray) -> np.ndarray:
-        """float[..., D] raw proprio or world-frame actions (both lead with x, y) -> x/y relative to the look."""
+        """float[..., D] raw proprio or world-frame actions (both lead with x, y, z) -> relative to the look."""
         p = np.array(proprio, dtype=np.float64, copy=True)
         p[..., :2] -= self.look_xy_m
+        p[..., 2] -= self.z_m
         return p
 
     #: the demonstrations' action labels go into the look frame the same way
@@ -129,6 +132,7 @@ class LookFrame:
         """float[..., A] actions in the look frame -> world frame."""
         a = np.array(action, dtype=np.float64, copy=True)
         a[..., :2] += self.look_xy_m
+        a[..., 2] += self.z_m
         return a
 
 

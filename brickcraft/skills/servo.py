@@ -223,6 +223,12 @@ def designed_body_top_z_m(brick: Any, plate_z_m: float) -> float:
     return float(plate_z_m) + (int(brick.pos[2]) + 1) * brick.type.height_m
 
 
+def designed_target_top_z_m(ref: Any, dz: int, plate_z_m: float) -> float:
+    """Height (m) of the target's body top ``dz`` layers above the reference's designed layer (tau's dz; the
+    target's bricks are as tall as the reference's)."""
+    return float(plate_z_m) + (int(ref.pos[2]) + int(dz) + 1) * ref.type.height_m
+
+
 class ServoPolicy:
     """The pixel-geometry baseline: target from ``M_ref``, depth, calibration and tau; then the expert's waypoints.
 

@@ -35,6 +35,8 @@ look:                 # the look approach (used with approach: look)
   speed_mps: 0.3
   hold: 2             # cycles held at the look pose before the window is kept and the network takes over
   method: face        # the servo's estimate of the reference's top face: face | top (never snapped)
+snap_target: false   # a target-head checkpoint's target frame snapped to the baseplate's stud lattice (fixed
+                     # calibration and the target's designed footprint, as servo_wrist snaps its target)
 ablations: []        # controls (issue 15): wrong_tau (another skill's tau) | blank_manual (uniform manual) |
                      # blank_look (uniform look window)
 sampler:              # how each action chunk is drawn (not a controller rule)

@@ -88,3 +88,25 @@ def test_only_the_head_is_retrained_and_the_command_is_recorded(look_store, tmp_
     top = DiffusionPolicy(preset_config("small_look_top")).save_checkpoint(tmp_path / "top.pt")
     assert main([str(top), str(look_store), str(tmp_path / "x.pt")]) == 2
     assert "has no target head" in capsys.readouterr().err and not (tmp_path / "x.pt").exists()
+
+
+def test_the_target_xyz_frame_puts_every_release_at_one_point(look_store):
+    from brickcraft.data.store import EpisodeStore, episode_target_top_z_m, release_xy_m
+    from brickcraft.reasoning.evalset import load_eval_case
+    from brickcraft.sim.geometry import PLATE_ORIGIN_M
+
+    store = EpisodeStore(look_store)
+    (ref,) = store.episodes()
+    raw = ref.load(("action",))["action"]
+    top = episode_target_top_z_m(ref.info)
+    tgt = load_eval_case(ref.info["case_file"]).target  # the target's own designed layer, not reference + dz
+    assert top == pytest.approx(float(PLATE_ORIGIN_M[2]) + (tgt.pos[2] + 1) * tgt.type.height_m, abs=1e-9)
+    assert tgt.pos[2] > 1  # a layer well above the plate: z really moves
+    (ep,) = store.as_training_dataset(workspace="raw", zoom=True, look_frame="target_xyz").episodes
+    opened = int(np.nonzero(raw[:, 4] < 0.5)[0][0])
+    assert np.allclose(ep["action"][opened, :2], 0.0, atol=1e-6)  # x/y at the release
+    assert ep["action"][opened, 2] == pytest.approx(raw[opened, 2] - top, abs=1e-6)  # z from the designed top
+    assert np.allclose(ep["action"][:, 3:], raw[:, 3:])  # yaw and gripper untouched
+    assert np.allclose(release_xy_m(raw), raw[opened, :2])
+    with pytest.raises(Exception, match="'target_xyz'"):
+        store.as_training_dataset(workspace="raw", zoom=True, look_frame="xyz")

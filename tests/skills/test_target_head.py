@@ -119,8 +119,8 @@ def test_the_release_pose_is_the_first_opening_command_and_the_label_takes_tau_o
 class _TargetNet:
     """A stand-in network with a target head that answers a fixed reference, or another one for a blank view."""
 
-    def __init__(self) -> None:
-        self.config = preset_config("small_look_target")
+    def __init__(self, preset: str = "small_look_target") -> None:
+        self.config = preset_config(preset)
         self.seen_proprio = None
         self.seen_cond = None
 
@@ -170,3 +170,50 @@ def test_a_look_demonstration_is_labelled_with_its_reference_less_tau():
     assert np.allclose(cond, reference_cond(rgb("red"), False))
     with pytest.raises(StoreError, match="reference is 'b1', the index says 'b9'"):
         episode_reference_label({**info, "ref_id": "b9"}, np.zeros(2))
+
+
+def test_absolute_positions_stay_as_they_are_and_only_the_yaw_turns_relative():
+    pol = DiffusionPolicy(preset_config("small_look_target_abs"))
+    assert pol.config.action_frame == "absolute_pos" and pol.config.target_head.frame_z
+    proprio = np.zeros((1, 11))
+    proprio[0, :3] = [0.05, -0.02, 0.1]
+    proprio[0, 3:7] = [0.0, 0.0, np.sin(0.15), np.cos(0.15)]  # yaw 0.3 rad about z
+    act = np.array([[[0.01, 0.002, -0.004, 0.25, 1.0]]])
+    framed = pol.to_policy_frame(act, proprio)
+    assert np.allclose(framed[..., :3], act[..., :3]) and np.allclose(framed[..., 4], 1.0)
+    assert framed[0, 0, 3] == pytest.approx(0.25 - 0.3, abs=1e-5)  # the yaw as in the relative frame
+    assert np.allclose(pol.from_policy_frame(framed, proprio), act, atol=1e-6)
+    with pytest.raises(ValueError, match="action_frame 'absolute_pos' needs action_dim >= 4"):
+        preset_config("small_look_target_abs", action_dim=3)
+
+
+@pytest.mark.parametrize("ablate", [None, "wrong_tau"])
+def test_the_target_frame_takes_z_from_the_designed_layers_and_snaps_to_the_studs(ablate):
+    from brickcraft.skills.learned import LearnedConfig, LearnedPolicy
+    from brickcraft.skills.servo import designed_target_top_z_m
+    from tests.execution.test_staging import CALIB as calib
+    from tests.skills.test_look import spec_step, stub_observation
+
+    net = _TargetNet("small_look_target_abs")
+    cfg = LearnedConfig(rules={"velocity_limit": {"enabled": False}}, snap_target=True,
+                        ablations=[ablate] if ablate else [])
+    pol = LearnedPolicy(net, cfg)
+    top = np.random.default_rng(0).integers(0, 255, (96, 96, 3), dtype=np.uint8)
+    plate = np.asarray(calib.plate_origin_m, dtype=float)
+    centre = plate[:2] + np.array([0.2, 0.1])
+    pol.set_look(np.zeros((96, 96, 3), np.uint8), np.zeros(2), top, centre)
+    step = spec_step()  # stack_seen_00: a 2x2 target straight on the reference, one layer up
+    ee = np.array([0.43, -0.01, 0.2])
+    obs = stub_observation(ee)
+    pol.reset(type("C", (), {"step": step, "calibration": calib})(), obs)
+    a = pol.act(obs)
+    origin = centre + pol.target_xy_m
+    # the head's (0.012, -0.004) off a 2x2's centre lattice (stud corners + 16 mm): snapped onto it
+    cells = (origin - plate[:2] - 0.016) / 0.016  # a 2x2's centre: a stud corner plus one pitch
+    assert np.allclose(cells, np.round(cells), atol=1e-9)
+    unsnapped = centre + np.array([0.012, -0.004]) + (np.array([0.016, 0.0]) if ablate else 0.0)
+    assert np.all(np.abs(origin - unsnapped) <= 0.008 + 1e-9)
+    z0 = designed_target_top_z_m(step.ref, 1, float(plate[2]))  # the wrong tau (stack_offset's) has dz 1 too
+    assert z0 == pytest.approx(float(plate[2]) + (step.tgt.pos[2] + 1) * step.tgt.type.height_m)
+    assert np.allclose(net.seen_proprio[:3], np.r_[ee[:2] - origin, ee[2] - z0])  # x, y and z in the target frame
+    assert np.allclose(a.pos_m, ee, atol=1e-9)  # and back: "stay" stays

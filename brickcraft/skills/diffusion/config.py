@@ -18,7 +18,7 @@ from brickcraft.skills.proprio import RAW_PROPRIO_DIM
 VARIANTS = ("brickcraft", "gi_dp")
 ENCODERS = ("small", "resnet18")
 PROPRIO_ROTATIONS = ("yaw", "quat")
-ACTION_FRAMES = ("relative", "absolute")
+ACTION_FRAMES = ("relative", "absolute", "absolute_pos")
 ZOOM_SOURCES = ("workspace", "wrist", "look", "look_top")
 
 
@@ -126,6 +126,9 @@ class TargetHeadConfig:
         loss_weight: the head's smooth-L1 loss (in mm) is added to the diffusion loss with this weight.
         batch: the head trains on the first this-many samples of each batch (top views repeat per episode).
         m_per_px: the top view's scale (:func:`brickcraft.skills.look.top_view`).
+        frame_z: z of proprioception and actions relative to the target's designed body top as well (the
+            reference's designed top plus tau's layers: plan symbols and the fixed plate height), so that with
+            ``action_frame: absolute_pos`` the seated pose is the same point of every demonstration.
     """
 
     enabled: bool = False
@@ -134,6 +137,7 @@ class TargetHeadConfig:
     loss_weight: float = 0.05
     batch: int = 32
     m_per_px: float = 0.001
+    frame_z: bool = False
 
     def validate(self) -> "TargetHeadConfig":
         """Raise ValueError naming the first bad field; return self."""
@@ -174,7 +178,9 @@ class DiffusionPolicyConfig:
         action_frame: ``relative``: the network predicts positions and yaw relative to the end-effector pose of
             the current (latest) observation step, the gripper command as is; ``predict_action`` adds the pose
             back. ``absolute``: world-frame actions as recorded. Relative chunks span a few centimetres instead
-            of the whole workspace, so the min-max normalized targets resolve millimetres.
+            of the whole workspace, so the min-max normalized targets resolve millimetres. ``absolute_pos``:
+            positions as they are in the policy's input frame (the target frame behind the look approach, where
+            every demonstration ends at the same point), yaw relative as in ``relative``.
         target_head: the target head (:class:`TargetHeadConfig`): with ``look_top``, x/y relative to the target it
             regresses from the top view instead of the view's centre.
         seed: seeds weight init and the default inference noise stream.
@@ -223,8 +229,9 @@ class DiffusionPolicyConfig:
             raise ValueError(f"proprio_rotation must be one of {PROPRIO_ROTATIONS}, got {self.proprio_rotation!r}")
         if self.action_frame not in ACTION_FRAMES:
             raise ValueError(f"action_frame must be one of {ACTION_FRAMES}, got {self.action_frame!r}")
-        if self.action_frame == "relative" and self.action_dim < 4:
-            raise ValueError(f"action_frame 'relative' needs action_dim >= 4 (xyz, yaw, ...), got {self.action_dim}")
+        if self.action_frame in ("relative", "absolute_pos") and self.action_dim < 4:
+            raise ValueError(f"action_frame {self.action_frame!r} needs action_dim >= 4 (xyz, yaw, ...), got "
+                             f"{self.action_dim}")
         if len(self.encoder.strides) != len(self.encoder.channels):
             raise ValueError(f"encoder.strides {self.encoder.strides} and encoder.channels {self.encoder.channels} "
                              "must have the same length")
@@ -305,16 +312,24 @@ def small_look_target_config(**overrides: Any) -> DiffusionPolicyConfig:
     return small_look_top_config(**overrides)
 
 
-PRESETS = ("small", "small_zoom", "small_wrist_zoom", "small_look", "small_look_top", "small_look_target", "resnet18",
-           "gi_dp", "gi_dp_resnet18", "gi_dp_wrist_zoom", "gi_dp_look")
+def small_look_target_abs_config(**overrides: Any) -> DiffusionPolicyConfig:
+    """``small_look_target`` with x/y/z in the target frame and absolute positions there (the seated pose is one
+    point for every demonstration), yaw relative."""
+    overrides.setdefault("target_head", TargetHeadConfig(enabled=True, frame_z=True))
+    overrides.setdefault("action_frame", "absolute_pos")
+    return small_look_top_config(**overrides)
+
+
+PRESETS = ("small", "small_zoom", "small_wrist_zoom", "small_look", "small_look_top", "small_look_target",
+           "small_look_target_abs", "resnet18", "gi_dp", "gi_dp_resnet18", "gi_dp_wrist_zoom", "gi_dp_look")
 
 
 def preset_config(name: str, **overrides: Any) -> DiffusionPolicyConfig:
     """Named configs for recipes: ``small`` (BrickCraft), ``small_zoom`` (BrickCraft with the zoom view, the CPU
     default since issue 15), ``small_wrist_zoom`` (BrickCraft with the wrist zoom), ``small_look`` (BrickCraft with
     the look window, behind the look approach), ``small_look_top`` (the same window as a world-aligned top view),
-    ``small_look_target`` (that view with the target head), ``resnet18`` (BrickCraft, paper
-    encoder), ``gi_dp`` / ``gi_dp_resnet18`` / ``gi_dp_wrist_zoom`` / ``gi_dp_look`` (the goal-image baseline with
+    ``small_look_target`` (that view with the target head), ``small_look_target_abs`` (the same, absolute positions
+    in a target frame with z), ``resnet18`` (BrickCraft, paper encoder), ``gi_dp`` / ``gi_dp_resnet18`` / ``gi_dp_wrist_zoom`` / ``gi_dp_look`` (the goal-image baseline with
     either encoder, or with the wrist zoom or the look window)."""
     if name not in PRESETS:
         raise ValueError(f"unknown policy preset {name!r}; expected one of {PRESETS}")
@@ -330,6 +345,8 @@ def preset_config(name: str, **overrides: Any) -> DiffusionPolicyConfig:
         return small_look_top_config(**overrides)
     if name.endswith("_look_target"):
         return small_look_target_config(**overrides)
+    if name.endswith("_look_target_abs"):
+        return small_look_target_abs_config(**overrides)
     return resnet18_config(**overrides) if name.endswith("resnet18") else small_config(**overrides)
 
 

@@ -75,13 +75,14 @@ class DiffusionPolicy(nn.Module):
         """World-frame ``action: float[B, T, A]`` -> the network's frame, given the current raw proprio ``[B, 11]``.
 
         ``relative``: xyz minus the current EE position, yaw minus the current EE yaw (wrapped to [-pi, pi));
-        other dimensions unchanged. ``absolute``: unchanged.
+        other dimensions unchanged. ``absolute``: unchanged. ``absolute_pos``: only the yaw made relative.
         """
         a = np.array(action, dtype=np.float64, copy=True)
         if self.config.action_frame == "absolute":
             return a.astype(np.float32)
         pos, yaw = self._base_pose(proprio_now)
-        a[..., :3] -= pos[..., None, :]
+        if self.config.action_frame == "relative":
+            a[..., :3] -= pos[..., None, :]
         a[..., 3] = (a[..., 3] - yaw[..., None] + np.pi) % (2 * np.pi) - np.pi
         return a.astype(np.float32)
 
@@ -91,7 +92,8 @@ class DiffusionPolicy(nn.Module):
         if self.config.action_frame == "absolute":
             return a.astype(np.float32)
         pos, yaw = self._base_pose(proprio_now)
-        a[..., :3] += pos[..., None, :]
+        if self.config.action_frame == "relative":
+            a[..., :3] += pos[..., None, :]
         a[..., 3] = (a[..., 3] + yaw[..., None] + np.pi) % (2 * np.pi) - np.pi
         return a.astype(np.float32)
 
