@@ -28,7 +28,7 @@ from brickcraft.perception.stages import oracle_config, perception_config  # pha
 
 def eval_post_warps(segmenter: str = "unet", n: int = 200, seed: int = 7, checkpoint: str = "",
                     fill_holes_px: int = 0, added_ious: tuple[float, ...] = (),
-                    rank_margins: tuple[float, ...] = ()) -> dict:
+                    rank_margins: tuple[float, ...] = (), overturn_fracs: tuple[float, ...] = ()) -> dict:
     """Post-condition false-accept / false-reject per ``post_warp`` over ``n`` randomized steps.
 
     The scenes are drawn exactly as in :func:`brickcraft.perception.evaluate.eval_verification` (same rng calls),
@@ -38,7 +38,8 @@ def eval_post_warps(segmenter: str = "unet", n: int = 200, seed: int = 7, checkp
     Each warp is reported with the default ranking check (key ``<warp>``, ``post_rank`` on) and without it
     (``<warp>/norank``, the rule before); ``rank_margins``: also these ``post_rank_margin`` values
     (``<warp>/rank<margin>``). The default rule ranks by depth where the silhouette cannot see the added brick
-    (``post_depth: fallback``); ``<warp>/nodepth`` is the rule without depth.
+    (``post_depth: fallback``); ``<warp>/nodepth`` is the rule without depth; ``overturn_fracs``: also these
+    ``depth_overturn_max_frac`` values (``<warp>/overturn<frac>``).
     """
     import dataclasses
 
@@ -63,6 +64,9 @@ def eval_post_warps(segmenter: str = "unet", n: int = 200, seed: int = 7, checkp
             variants[f"{w}/rank{m:g}"] = (w, dataclasses.replace(cfg, post_rank_margin=float(m)))
     for w in POST_WARPS:
         variants[f"{w}/nodepth"] = (w, dataclasses.replace(cfg, post_depth="off"))
+    for f in overturn_fracs:
+        for w in POST_WARPS:
+            variants[f"{w}/overturn{f:g}"] = (w, dataclasses.replace(cfg, depth_overturn_max_frac=float(f)))
     for a in added_ious:
         for w in POST_WARPS:
             variants[f"{w}@{a:g}"] = (w, dataclasses.replace(cfg, added_iou=float(a)))
@@ -160,6 +164,8 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--fill-holes", type=int, default=0, help="fill structure holes up to this many px (0: off)")
     p.add_argument("--added-iou", type=float, nargs="*", default=[], help="extra added_iou thresholds to report")
     p.add_argument("--rank-margins", type=float, nargs="*", default=[], help="extra post_rank_margin values to report")
+    p.add_argument("--overturn", type=float, nargs="*", default=[],
+                   help="extra depth_overturn_max_frac values to report")
     e = sub.add_parser("episodes")
     e.add_argument("--designs", nargs="+", default=["castle"])
     e.add_argument("--seeds", type=int, default=6)
@@ -171,7 +177,7 @@ def main(argv: list[str] | None = None) -> None:
     a = ap.parse_args(argv)
     if a.what == "post":
         rep = eval_post_warps(a.segmenter, a.n, a.seed, a.checkpoint, a.fill_holes, tuple(a.added_iou),
-                              tuple(a.rank_margins))
+                              tuple(a.rank_margins), tuple(a.overturn))
     elif a.what == "episodes":
         rep = run_episodes(a.designs, a.seeds, a.pipeline, a.first_seed)
         rep = {k: v for k, v in rep.items() if k != "rows"}

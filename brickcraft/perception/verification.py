@@ -71,6 +71,10 @@ class VerifyConfig:
         depth_fallback_frac: see ``post_depth``.
         depth_min_frac: the depth check accepts when at least this fraction of the top surface the after-render
             adds is observed.
+        depth_overturn_max_frac: the depth ranking overturns the silhouette's "y±1 fits better" only when at most
+            this fraction of the pixels where their depths differ is nearer the y±1 render (a clearer verdict than
+            its veto, which needs more than the depth ranking's ``max_frac``, 0.5); 0.5 = any depth verdict
+            for the design overturns.
     """
 
     pre_iou: float = 0.75
@@ -92,8 +96,12 @@ class VerifyConfig:
     post_depth: str = "fallback"
     depth_fallback_frac: float = 0.5
     depth_min_frac: float = 0.5
+    depth_overturn_max_frac: float = 0.5
 
     def __post_init__(self) -> None:
+        if not 0.0 <= self.depth_overturn_max_frac <= 1.0:
+            raise ValueError(f"verification: depth_overturn_max_frac must be in [0, 1], got "
+                             f"{self.depth_overturn_max_frac}")
         if self.post_rank_score not in RANK_SCORES:
             raise ValueError(f"verification: post_rank_score must be one of {', '.join(RANK_SCORES)}, got "
                              f"{self.post_rank_score!r}")
@@ -245,6 +253,9 @@ def rank_with_depth(ref: VisualReference, observed: EntityMasks, warp: np.ndarra
     d_ok, d_det = rank_depth(ref, observed, depth_m, warp if depth_warp is None else depth_warp, DEPTH_RANKED)
     r_det.update(d_det)
     if not r_ok and r_det.get("rank_best") in DEPTH_RANKED and d_ok is True:
+        if d_det["depth_rank_best_frac"] > cfg.depth_overturn_max_frac:  # too weak a split to overturn
+            r_det["rank_overturn_refused"] = True
+            return r_ok, r_det, reason
         r_det["rank_overturned_by_depth"] = True
         return True, r_det, ""
     if r_ok and d_ok is False:

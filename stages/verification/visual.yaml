@@ -22,3 +22,5 @@ post_depth: fallback     # post: off | fallback (where the silhouette cannot see
                          # at the target top height where the design puts one? perception/depth_check.py)
 depth_fallback_frac: 0.5 # fallback when the added brick's pixels outside the before-structure < this of its pixels
 depth_min_frac: 0.5      # the depth check accepts when this fraction of the top surface the design adds is seen
+depth_overturn_max_frac: 0.5  # depth overturns "y+-1 fits better" only when at most this share of the pixels where
+                         # their depths differ is nearer y+-1 (0.5: any depth verdict for the design)

@@ -108,3 +108,20 @@ def test_depth_tells_a_brick_one_stud_off_along_y(scenes, renderer, design, n):
         ok, det = rank_depth(vr, mw, scw.depth_m, g.warp)
         assert ok is False and det["depth_rank_best"] == f"y{dy:+d}", det
         assert not check_postcondition(vr, mw, g, depth_m=scw.depth_m).ok
+
+
+@pytest.mark.parametrize("frac,limit,overturned", [(0.41, 0.5, True), (0.41, 0.3, False), (0.2, 0.3, True)])
+def test_an_overturn_needs_a_clear_enough_depth_verdict(monkeypatch, frac, limit, overturned):
+    from brickcraft.perception import verification as v
+
+    monkeypatch.setattr(v, "rank_placement", lambda *a, **k: (False, {"rank_best": "y+1", "rank_best_score": 0.6,
+                                                                       "rank_designed": 0.5}))
+    monkeypatch.setattr(v, "rank_depth", lambda *a, **k: (True, {"depth_rank_best": "y+1",
+                                                                  "depth_rank_best_frac": frac}))
+    ref = type("Ref", (), {"depth_after": np.zeros((2, 2))})()
+    ok, det, reason = v.rank_with_depth(ref, None, np.eye(2, 3), VerifyConfig(depth_overturn_max_frac=limit),
+                                        depth_m=np.zeros((2, 2)))
+    assert ok is overturned and bool(det.get("rank_overturned_by_depth")) is overturned
+    assert (reason == "") is overturned and (overturned or "y+1 fits better" in reason)
+    with pytest.raises(ValueError, match="depth_overturn_max_frac must be in"):
+        VerifyConfig(depth_overturn_max_frac=1.5)
