@@ -27,11 +27,15 @@ start: staging
 checkpoint: brickcraft/skills/weights/policy_small_dim.pt
 gi_dp_checkpoint: brickcraft/skills/weights/policy_small_gi_dp.pt
 controls: [brickcraft, wrong_tau, blank_manual, gi_dp, servo, "null", scripted]
+# the staging-start design (the network drives the whole skill from the staging pose); the policy=diffusion default
+# is the look design, recipes/eval_controls_look.yaml
+preset: small
+gi_dp_preset: gi_dp
 policies:
-  brickcraft: {checkpoint: "${checkpoint}"}
-  wrong_tau: {checkpoint: "${checkpoint}", ablations: [wrong_tau]}
-  blank_manual: {checkpoint: "${checkpoint}", ablations: [blank_manual]}
-  gi_dp: {checkpoint: "${gi_dp_checkpoint}"}
+  brickcraft: {checkpoint: "${checkpoint}", preset: "${preset}", approach: staging}
+  wrong_tau: {checkpoint: "${checkpoint}", preset: "${preset}", approach: staging, ablations: [wrong_tau]}
+  blank_manual: {checkpoint: "${checkpoint}", preset: "${preset}", approach: staging, ablations: [blank_manual]}
+  gi_dp: {checkpoint: "${gi_dp_checkpoint}", preset: "${gi_dp_preset}", approach: staging}
 pipeline:
   policy: {stage: eval.policy_specs, config: {policies: "${policies}", select: "${controls}", overlay: "${overlay._stage_}"}}
   cases: {stage: sim.skill_cases, config: {cases_dir: designs/eval, placements: "${placements}", start: "${start}"}}

@@ -28,12 +28,12 @@ executor: process
 workers: 2
 placements: 5
 start: staging
-# not committed (they change no default): README, "The learned skill behind the look approach", rebuilds them
-checkpoint: outputs/look/train_dim/policy.pt
-gi_dp_checkpoint: outputs/look/train_gidp/policy.pt
+# the committed look design (the policy=diffusion / policy=gi_dp defaults; README "fourteenth round" made them)
+checkpoint: brickcraft/skills/weights/policy_small_look_abs.pt
+gi_dp_checkpoint: brickcraft/skills/weights/policy_small_gi_dp_look.pt
 controls: [brickcraft, wrong_tau, blank_manual, blank_look, gi_dp, null_coarse, servo, servo_wrist, "null", scripted]
-preset: small_look                # the method's network: small + the hand camera's window from the look pose
-                                  # (small_look_top: the same window as a world-aligned top view;
+preset: small_look_target_abs     # the method's network (small_look: small + the hand camera's window from the look pose;
+                                  # small_look_top: the same window as a world-aligned top view;
                                   # small_look_target: that view with the target head, the policy in the target frame;
                                   # small_look_target_abs: z in that frame too, absolute positions there)
 gi_dp_preset: gi_dp_look          # GI-DP with the same look window (no tau, no manual)

@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
 # Full-size learned-skill pipeline (docs/learned.md): collect -> augment -> train -> single-step + long-horizon eval.
+# The recipes' defaults are the committed look design (look demonstrations, preset small_look_target_abs, the
+# policy behind the look approach); recipes/eval_controls_look.yaml runs the method beside its controls.
 #
 #   scripts/train_all.sh                          # BrickCraft (dim manual), 230 demos/skill, ~60 min of training
 #   VARIANTS="dim bbox gi_dp" scripts/train_all.sh # also the bbox ablation and the GI-DP baseline (60 min each)
@@ -8,7 +10,7 @@
 # Every stage is resumable: re-running the script skips recorded/augmented episodes, reuses a trained checkpoint
 # from the engine cache (same store + config + seed) or resumes training from <folder>/checkpoints/latest.pt.
 # Environment knobs (defaults in brackets):
-#   OUT [outputs/full]   EPISODES [230 per skill]   STEPS [7000: the committed checkpoint; ~36 min alone on a core]
+#   OUT [outputs/full]   EPISODES [230 per skill]   STEPS [7000; the committed checkpoint: 5000, 40 min on a core]
 #   BATCH [64]   SEED [0]   EXECUTOR [process]   WORKERS [2]
 #   TRAIN_ARGS ["train.lr=0.0003 train.warmup_steps=200"]   VARIANTS ["dim"]
 #   TRIALS_PER_CASE [2]   TRIAL_LIMIT [0 = all]   LONG_SEEDS ["0 1 2 3 4 5"]   DESIGNS ["pyramid"]
@@ -44,7 +46,7 @@ for v in $VARIANTS; do
 done
 
 for v in $VARIANTS; do
-  if [ "$v" = "gi_dp" ]; then policy=gi_dp; ov=dim; preset=gi_dp; else policy=diffusion; ov="$v"; preset=small; fi
+  if [ "$v" = "gi_dp" ]; then policy=gi_dp; ov=dim; preset=gi_dp_look; else policy=diffusion; ov="$v"; preset=small_look_target_abs; fi
   folder="$OUT/train_$v"
   log "3/4 train $v ($STEPS steps, batch $BATCH) -> $folder"
   "$BC" run recipes/train.yaml store="$STORE" policy="$policy" overlay="$ov" steps="$STEPS" batch_size="$BATCH" \

@@ -167,7 +167,7 @@ def train_from_store(store: Any, s: TrainSettings, out_dir: str | Path, seed: in
         from brickcraft.execution.rollouts import RolloutHook  # imports torch-heavy trial code only when asked
 
         hook = RolloutHook(out, s.preset, s.overlay, s.rollouts, s.rollout_split, s.rollout_eval_dir,
-                           policy_overrides=s.policy, max_cycles=s.rollout_max_cycles)
+                           policy_overrides=s.policy, max_cycles=s.rollout_max_cycles, start=info["start"])
     t0 = time.perf_counter()
     r = train_policy(policy, dataset, tc, out, progress=progress, resume_from=resume, wrap_steps=wrap_steps,
                      on_checkpoint=hook)

@@ -57,8 +57,10 @@ def run_learned_trials(make_policy: Callable[[], LearnedPolicy], eval_dir: str =
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--checkpoint", required=True)
-    ap.add_argument("--preset", default="small")
+    ap.add_argument("--preset", default=LearnedConfig.preset)
     ap.add_argument("--overlay", default="dim")
+    ap.add_argument("--approach", default=LearnedConfig.approach, choices=["staging", "coarse", "look"],
+                    help="look: behind the look approach (the committed design); staging: the network from the start")
     ap.add_argument("--split", default="seen")
     ap.add_argument("--skills", nargs="*", default=None)
     ap.add_argument("--per-case", type=int, default=1)
@@ -71,7 +73,7 @@ def main(argv: list[str] | None = None) -> None:
                     help="LearnedConfig overrides by dotted key, e.g. sampler.execute_steps=4 "
                          "rules.force_guard.enabled=false")
     a = ap.parse_args(argv)
-    cfg = LearnedConfig(checkpoint=a.checkpoint, preset=a.preset, overlay=a.overlay)
+    cfg = LearnedConfig(checkpoint=a.checkpoint, preset=a.preset, overlay=a.overlay, approach=a.approach)
     for item in a.set:
         import yaml
 

@@ -32,11 +32,13 @@ class RolloutHook:
         seed: trial-seed base (different from the demonstrations' seeds).
         policy_overrides: the preset overrides the policy was trained with.
         max_cycles: cycle limit of one trial.
+        start: where the training demonstrations started (``extra["start"]``): the trials run behind the approach
+            that start needs (``look`` for look demonstrations, ``staging`` for staging ones).
     """
 
     def __init__(self, out_dir: str | Path, preset: str, overlay: str, trials: int, split: str = "seen",
                  eval_dir: str = "designs/eval", seed: int = 5000, policy_overrides: dict | None = None,
-                 max_cycles: int = 200) -> None:
+                 max_cycles: int = 200, start: str = "") -> None:
         if trials <= 0:
             raise ValueError(f"rollouts: trials must be positive, got {trials}")
         if split not in ("seen", "unseen"):
@@ -45,6 +47,9 @@ class RolloutHook:
         self.preset, self.overlay, self.trials = preset, overlay, int(trials)
         self.split, self.eval_dir, self.seed = split, eval_dir, int(seed)
         self.overrides, self.max_cycles = dict(policy_overrides or {}) or None, int(max_cycles)
+        from brickcraft.skills.approach import FINE_PHASE_STARTS
+
+        self.approach = FINE_PHASE_STARTS.get(start, "staging")
         self.wall_s = 0.0
 
     def __call__(self, step: int, policy: Any = None, path: str | Path = "") -> dict[str, Any]:
@@ -52,7 +57,7 @@ class RolloutHook:
         from brickcraft.execution.learned_trials import run_learned_trials
 
         t0 = time.perf_counter()
-        cfg = LearnedConfig(checkpoint=str(path), preset=self.preset, overlay=self.overlay)
+        cfg = LearnedConfig(checkpoint=str(path), preset=self.preset, overlay=self.overlay, approach=self.approach)
         load_learned_policy(LearnedConfig(**vars(cfg)), self.overrides)  # fail here, not inside a trial
         trials = run_learned_trials(lambda: load_learned_policy(LearnedConfig(**vars(cfg)), self.overrides),
                                     self.eval_dir, self.split, per_case=1, seed=self.seed,

@@ -87,8 +87,9 @@ class LearnedConfig:
 
     Attributes:
         checkpoint: policy checkpoint (``.pt``), relative to the working directory or the repository root.
-        preset: the policy config the recipe expects (``small``, ``resnet18``, ``gi_dp``, ``gi_dp_resnet18``);
-            a checkpoint trained with another config is refused. ``""`` accepts whatever the file holds.
+        preset: the policy config the recipe expects (``small_look_target_abs``: the committed look design;
+            ``small``: the staging design; ``resnet18``, ``gi_dp_look``, ``gi_dp``, ...); a checkpoint trained with
+            another config is refused. ``""`` accepts whatever the file holds.
         overlay: situated-manual style ``dim`` | ``bbox`` (must match the layer the policy was trained on).
         perception: the perception phases the execution layer runs for this policy where the loop has no
             perception pipeline of its own (single-step trials, rollouts): option dicts (``_stage_`` + fields, as
@@ -113,8 +114,9 @@ class LearnedConfig:
         approach: ``staging``: the network drives the whole skill from its start; ``coarse``: a non-learned
             coarse approach first carries the brick to a hover above the pixel servo's estimate, and the network
             takes over there (:mod:`brickcraft.skills.approach`; the checkpoint must be trained on ``hover`` or
-            ``coarse`` demonstrations); ``look``: a non-learned approach to the wrist servo's look pose, whose
-            hand-camera window the network keeps (:mod:`brickcraft.skills.look`; ``look`` demonstrations).
+            ``coarse`` demonstrations); ``look`` (the default, the committed checkpoint's): a non-learned approach
+            to the wrist servo's look pose, whose hand-camera window the network keeps (:mod:`brickcraft.skills.look`;
+            ``look`` demonstrations).
         coarse: the coarse approach's settings (:class:`~brickcraft.skills.approach.CoarseApproachConfig`).
         look: the look approach's settings (``approach: look``; :class:`~brickcraft.skills.look.LookApproachConfig`).
         snap_target: a target-head checkpoint's target frame snapped to the baseplate's stud grid (its fixed
@@ -123,7 +125,7 @@ class LearnedConfig:
     """
 
     checkpoint: str = ""
-    preset: str = "small"
+    preset: str = "small_look_target_abs"
     overlay: str = "dim"
     perception: dict = field(default_factory=default_manual_perception)
     handover: str = "staging"
@@ -134,7 +136,7 @@ class LearnedConfig:
     signals: SignalsConfig = field(default_factory=SignalsConfig)
     rules: RulesConfig = field(default_factory=RulesConfig)
     ablations: list = field(default_factory=list)
-    approach: str = "staging"
+    approach: str = "look"
     coarse: CoarseApproachConfig = field(default_factory=CoarseApproachConfig)
     look: LookApproachConfig = field(default_factory=LookApproachConfig)
     snap_target: bool = False

@@ -121,9 +121,9 @@ class DiffusionPolicyStage(Stage):
 
 @_dc.dataclass
 class GIDPStageConfig(LearnedStageConfig):
-    """GI-DP defaults: the ``gi_dp`` preset (no tau, no situated manual; rendered goal image)."""
+    """GI-DP defaults: the ``gi_dp_look`` preset (no tau, no situated manual; rendered goal image; the look window)."""
 
-    preset: str = "gi_dp"
+    preset: str = "gi_dp_look"
 
 
 @register("policy.gi_dp")
@@ -150,7 +150,7 @@ class BenchPolicyStage(Stage):
 
     @_dc.dataclass
     class Config:
-        checkpoint: str = "brickcraft/skills/weights/policy_small_dim.pt"
+        checkpoint: str = "brickcraft/skills/weights/policy_small_look_abs.pt"
         samples: list = _dc.field(default_factory=lambda: [1, 4])
         iters: int = 30
         threads: int = 1

@@ -15,8 +15,12 @@ noise_yaw_deg: 2.0
 align_noise_mm: 0.3         # on the aligned/press waypoints (keep < the 3 mm capture tolerance)
 masks: true                 # ground-truth masks from the segmentation buffer
 dart_xy_mm: 0.0             # DART recovery data: executed x/y perturbation during the descent, label unperturbed
-start: staging              # staging: a pose drawn from the seed, independent of the target (issue #15); held: above it;
-                            # hover: above it within the coarse estimate's error (privileged; skills/approach.py);
-                            # coarse: staging, then the coarse approach from pixels; only the expert's part recorded
-zoom: 3                     # also record zoom_rgb: a 3x crop of the workspace camera around the reference (0 = none)
-zoom_source: workspace      # workspace: that crop | wrist: the fixed window of the 2x hand camera beyond the held brick
+start: look                 # look: staging, then the look approach from pixels; only the expert's part recorded
+                            # (the committed skill's demonstrations); staging: a pose drawn from the seed,
+                            # independent of the target (issue #15); held: above it; hover: above it within the
+                            # coarse estimate's error (privileged; skills/approach.py); coarse: staging, then the
+                            # coarse approach from pixels; only the expert's part recorded
+zoom: 2                     # also record zoom_rgb (0 = none): look: the hand camera's window at 2x; workspace: a
+                            # 3x crop of the workspace camera around the reference
+zoom_source: look           # look: the window kept at the look pose | workspace: that crop | wrist: the fixed
+                            # window of the 2x hand camera beyond the held brick

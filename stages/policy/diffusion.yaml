@@ -2,8 +2,10 @@
 #   brickcraft run recipes/castle.yaml policy=diffusion policy.checkpoint=outputs/train/.../policy.pt
 #   brickcraft run recipes/castle.yaml policy.rules.press_timeout.enabled=false policy.sampler.samples=1
 _stage_: policy.diffusion
-checkpoint: brickcraft/skills/weights/policy_small_dim.pt  # committed (docs/learned.md); relative to cwd or repo root
-preset: small         # config the checkpoint must match (small | resnet18; "" = accept any)
+checkpoint: brickcraft/skills/weights/policy_small_look_abs.pt  # committed (docs/learned.md); relative to cwd or repo root
+                      # (policy_small_dim.pt: the staging-start design, preset small, approach staging)
+preset: small_look_target_abs  # config the checkpoint must match (small | small_look_target_abs | resnet18 | ...;
+                      # "" = accept any)
 policy: {}            # nested overrides of the preset (must match the checkpoint too)
 overlay: dim          # situated manual: dim | bbox (must match the training layer)
 # The policy reads the situated manual of the loop's perception (one pass per frame, obs.manual). Where the loop
@@ -19,7 +21,7 @@ handover: staging     # after the pick: to a staging pose drawn independently of
 handover_min_m: 0.03  # no carry when already this close
 num_threads: 1
 seed: 0
-approach: staging       # staging: the network drives the whole skill from its start | coarse: a non-learned coarse
+approach: look        # staging: the network drives the whole skill from its start | coarse: a non-learned coarse
                       # approach (the servo's pixel estimate, unsnapped) first carries the brick to a hover above it
                       # and the network takes over there (skills/approach.py; needs a checkpoint trained on hover demos)
                       # | look: the same estimate, a carry to the wrist servo's look pose, the hand camera's window

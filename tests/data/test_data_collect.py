@@ -16,10 +16,14 @@ RECIPES = Path(__file__).resolve().parents[2] / "recipes"
 EVAL = Path(__file__).resolve().parents[2] / "designs" / "eval"
 
 
+# the staging design's settings (the recipe's default is the look design, whose start runs the look approach first)
+STAGING = ["collect.start=staging", "collect.zoom=3", "collect.zoom_source=workspace"]
+
+
 def _collect(tmp: Path, run: str):
     return run_recipe(RECIPES / "collect_demos.yaml",
                       ["episodes_per_skill=1", "collect.skills=[stack_offset]", f"collect.eval_dir={EVAL}",
-                       f"out={tmp / 'ds'}", "executor=serial", f"hydra.run.dir={tmp / run}"])[0]
+                       f"out={tmp / 'ds'}", "executor=serial", f"hydra.run.dir={tmp / run}", *STAGING])[0]
 
 
 @pytest.fixture(scope="module")
@@ -57,7 +61,7 @@ def test_recorded_episode_fields(collected):
     # the commanded gripper closes then opens (release at the end); the arm moves
     assert a["action"][0, 4] == 1.0 and a["action"][-1, 4] == 0.0
     assert np.ptp(a["ee_pos_m"][:, 2]) > 0.01
-    # the recipe's defaults (issue 15): a staging start, its distance recorded, and the zoom view
+    # the staging design (issue 15): a staging start, its distance recorded, and the zoom view
     assert e["start"] == "staging" and e["start_to_target_xy_m"] > 0.0
     assert result.metrics["start_to_target_xy_m/median"] == pytest.approx(e["start_to_target_xy_m"])
     z = a["zoom_rgb"]
@@ -79,7 +83,7 @@ def test_resume_skips_done_and_same_seed_same_data(collected, tmp_path):
     assert EpisodeStore(tmp / "ds").digest() == before
     # recording the same job into a fresh store gives the same arrays
     job = plan_demo_jobs([seen_cases(EVAL, ["stack_offset"])[0][0]], 1, 0, tmp_path / "other",
-                         DemoSettings(start="staging", zoom=3))[0]  # the recipe's settings
+                         DemoSettings(start="staging", zoom=3))[0]  # STAGING's settings
     e2 = record_demo(job)
     a1 = store.episodes()[0].load(["action", "ws_rgb"])
     a2 = EpisodeStore(tmp_path / "other").episodes()[0].load(["action", "ws_rgb"])

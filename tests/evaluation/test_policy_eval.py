@@ -67,7 +67,7 @@ def test_tiny_untrained_diffusion_policy_runs_end_to_end(tmp_path, monkeypatch):
     real_build = st.build_policy
     monkeypatch.setattr(st, "build_policy", lambda *a, **k: builds.append(a[0].stage) or real_build(*a, **k))
     ckpt = tiny_checkpoint(tmp_path / "tiny.pt")
-    pol = {"_stage_": "policy.diffusion", "checkpoint": str(ckpt), "preset": "",
+    pol = {"_stage_": "policy.diffusion", "checkpoint": str(ckpt), "preset": "", "approach": "staging",
            "rules": {"termination": {"max_cycles": 5}}}
     r = run_pipeline(_pipeline(pol), seed=1, run_dir=tmp_path / "run", inputs={"cases": eval_cases(CASES)},
                      cache_dir=None, executor="serial")

@@ -100,10 +100,14 @@ def test_approach_settings_are_checked():
 def test_a_checkpoint_not_trained_from_the_hover_is_refused_behind_the_coarse_approach():
     from brickcraft.skills.learned import load_learned_policy
 
-    cfg = LearnedConfig(checkpoint="brickcraft/skills/weights/policy_small_dim.pt", approach="coarse")
+    cfg = LearnedConfig(checkpoint="brickcraft/skills/weights/policy_small_dim.pt", preset="small", approach="coarse")
     with pytest.raises(ValueError, match="pass policy.approach=staging"):
         load_learned_policy(cfg)
-    assert not isinstance(load_learned_policy(LearnedConfig(checkpoint=cfg.checkpoint)), CoarseApproachPolicy)
+    staging = LearnedConfig(checkpoint=cfg.checkpoint, preset="small", approach="staging")
+    assert not isinstance(load_learned_policy(staging), CoarseApproachPolicy)
+    # under the look design's defaults the staging checkpoint is refused, naming the preset it needs
+    with pytest.raises(ValueError, match="pass policy.preset=small"):
+        load_learned_policy(LearnedConfig(checkpoint=cfg.checkpoint))
 
 
 class _PrivilegedInner(_Inner):
@@ -160,7 +164,7 @@ def test_a_checkpoint_from_fine_phase_demonstrations_runs_only_behind_the_coarse
     net = DiffusionPolicy(expected_policy_config("small", tiny))
     net.fit_normalizers(np.random.default_rng(0).normal(size=(20, 5)), np.random.default_rng(1).normal(size=(20, 11)))
     path = net.save_checkpoint(tmp_path / "p.pt", {"overlay": "dim", "start": start})
-    assert isinstance(load_learned_policy(LearnedConfig(checkpoint=str(path), approach="coarse"), tiny),
-                      CoarseApproachPolicy)
+    assert isinstance(load_learned_policy(LearnedConfig(checkpoint=str(path), preset="small", approach="coarse"),
+                                          tiny), CoarseApproachPolicy)
     with pytest.raises(ValueError, match=f"starting at '{start}'.*pass policy.approach=coarse"):
-        load_learned_policy(LearnedConfig(checkpoint=str(path)), tiny)
+        load_learned_policy(LearnedConfig(checkpoint=str(path), preset="small", approach="staging"), tiny)

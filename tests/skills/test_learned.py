@@ -72,7 +72,8 @@ def test_train_stage_writes_a_checkpoint_that_policy_diffusion_loads(tmp_path):
     assert extra["seed"] == 5 and extra["overlay"] == "dim" and extra["step"] == 3 and extra["command"]
     assert extra["store"] == str(store.root)
     assert "optimizer" not in extra and "optimizer" in read_checkpoint(ckpt.parent / "checkpoints" / "latest.pt")["extra"]
-    pol = DiffusionPolicyStage(DiffusionPolicyStage.Config(checkpoint=str(ckpt), policy=TINY)).run(ctx)["policy"]
+    pol = DiffusionPolicyStage(DiffusionPolicyStage.Config(checkpoint=str(ckpt), policy=TINY, preset="small",
+                                                           approach="staging")).run(ctx)["policy"]
     assert isinstance(pol, LearnedPolicy) and pol.variant == "brickcraft"
     assert pol.views == ("workspace", "wrist")
     assert pol.policy.config.seed == 5
@@ -89,14 +90,14 @@ def test_mismatched_checkpoint_or_overlay_is_refused(tmp_path):
     pol.fit_normalizers(np.random.default_rng(0).normal(size=(20, 5)), np.random.default_rng(1).normal(size=(20, 11)))
     path = pol.save_checkpoint(tmp_path / "p.pt", {"overlay": "dim"})
     with pytest.raises(CheckpointConfigMismatch, match="differing keys: .*encoder"):
-        DiffusionPolicyStage(DiffusionPolicyStage.Config(checkpoint=str(path))).run(None)  # recipe: full small
+        DiffusionPolicyStage(DiffusionPolicyStage.Config(checkpoint=str(path), preset="small")).run(None)  # full small
     with pytest.raises(CheckpointConfigMismatch, match="variant"):
-        GIDPPolicyStage(GIDPPolicyStage.Config(checkpoint=str(path), policy=TINY)).run(None)
+        GIDPPolicyStage(GIDPPolicyStage.Config(checkpoint=str(path), policy=TINY, preset="gi_dp")).run(None)
     with pytest.raises(ValueError, match="manual_dim layer but the recipe asks for overlay='bbox'"):
-        load_learned_policy(LearnedConfig(checkpoint=str(path), overlay="bbox"), TINY)
+        load_learned_policy(LearnedConfig(checkpoint=str(path), preset="small", overlay="bbox"), TINY)
     with pytest.raises(FileNotFoundError, match="no checkpoint"):
         load_learned_policy(LearnedConfig(checkpoint=str(tmp_path / "missing.pt")))
-    assert load_learned_policy(LearnedConfig(checkpoint=str(path), preset="")).variant == "brickcraft"
+    assert load_learned_policy(LearnedConfig(checkpoint=str(path), preset="", approach="staging")).variant == "brickcraft"
 
 
 def _trial_world():
@@ -128,8 +129,8 @@ def test_adapter_runs_closed_loop_until_the_cycle_limit(tmp_path):
         pol = DiffusionPolicy(expected_policy_config("small", TINY))
         pol.fit_normalizers(actions, np.c_[actions[:, :3], np.tile([1, 0, 0, 0], (40, 1)), rng.normal(size=(40, 4))])
         path = pol.save_checkpoint(tmp_path / "untrained.pt", {"overlay": "dim"})
-        learned = load_learned_policy(LearnedConfig(checkpoint=str(path), rules={"termination": {"max_cycles": 10}}),
-                                      TINY)
+        learned = load_learned_policy(LearnedConfig(checkpoint=str(path), preset="small", approach="staging",
+                                                    rules={"termination": {"max_cycles": 10}}), TINY)
         # the loop's one perception pass (as a single-step trial runs it) feeds the policy its manual
         pp = trial_perception(learned)
         assert pp is not None and pp.cfg.stage("segmentation") == "segmentation.color"
@@ -307,9 +308,14 @@ def test_committed_checkpoint_matches_the_default_stage_config():
     learned = load_learned_policy(cfg)
     assert learned.controller.names[-1] == "termination" and len(learned.controller.names) == 10
     pc = learned.policy.config
-    assert pc.variant == "brickcraft" and pc.action_frame == "relative" and pc.encoder.name == "small"
+    assert pc.variant == "brickcraft" and pc.action_frame == "absolute_pos" and pc.encoder.name == "small"
+    assert pc.target_head.enabled and pc.target_head.frame_z  # the look design: the target head, z in its frame
+    assert cfg.approach == "look"
     extra = learned.policy.checkpoint_extra
     assert "recipes/train.yaml" in extra["command"] and extra["overlay"] == "dim" and extra["step"] > 0
+    assert extra["preset"] == stage["preset"] and extra["start"] == "look"  # trained on look demonstrations
+    collect = yaml.safe_load((REPO_ROOT / "stages/collect/demos.yaml").read_text())
+    assert collect["start"] == extra["start"] and collect["zoom_source"] == "look"  # the default chain rebuilds it
 
 
 def test_grasp_loss_in_act_ends_the_skill_before_the_network_runs():

@@ -27,11 +27,13 @@ class CheckpointConfigMismatch(ValueError):
     #: The recipe and the checkpoint disagree: bad input at the CLI (exit 2).
     bad_input = True
 
-    def __init__(self, path: Path, diff: dict[str, tuple[Any, Any]]) -> None:
+    def __init__(self, path: Path, diff: dict[str, tuple[Any, Any]], trained_preset: str = "") -> None:
         self.path, self.diff = path, diff
         lines = [f"  {k}: checkpoint={a!r} expected={b!r}" for k, (a, b) in diff.items()]
+        hint = f"\n  the checkpoint was trained with preset {trained_preset!r}: pass policy.preset={trained_preset}" \
+            if trained_preset else ""
         super().__init__(f"checkpoint {path} was trained with a different policy config; differing keys: "
-                         f"{', '.join(diff)}\n" + "\n".join(lines))
+                         f"{', '.join(diff)}\n" + "\n".join(lines) + hint)
 
 
 def save_checkpoint(policy: DiffusionPolicy, path: str | Path, extra: dict[str, Any] | None = None) -> Path:
@@ -94,7 +96,7 @@ def load_checkpoint(path: str | Path, expect_config: DiffusionPolicyConfig | dic
         # a field added after the checkpoint was written takes its default (how that checkpoint was trained)
         diff = config_diff(config_to_dict(config_from_dict(DiffusionPolicyConfig, stored)), expected)
         if diff:
-            raise CheckpointConfigMismatch(path, diff)
+            raise CheckpointConfigMismatch(path, diff, str((payload.get("extra") or {}).get("preset") or ""))
     if signature(stored) != payload.get("config_signature"):
         raise CheckpointError(path, "its config signature does not match its config (a corrupted or edited "
                               "file)", POLICY)
