@@ -318,6 +318,7 @@ class TrainDiffusionStage(Stage):
         r = train_from_store(store, settings, out, int(getattr(ctx, "seed", 0)), wrap_steps=wrap)
         m = {"train/final_loss": round(r.final_loss, 6), "train/samples_per_s": round(r.samples_per_s, 2),
              "train/wall_s": round(r.wall_s, 2), "train/steps": r.steps, "train/episodes": r.num_episodes,
+             "train/dropped": r.num_dropped,
              "train/resumed_from_step": r.resumed_from_step}
         if r.rollouts:
             m["train/rollout_success"] = round(r.rollouts[-1]["success_rate"], 4)

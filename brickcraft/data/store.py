@@ -427,7 +427,8 @@ class EpisodeStore:
 
     def as_training_dataset(self, skill: str | Iterable[str] | None = None, split: str | Iterable[str] | None = None,
                             workspace: str = "manual_dim", goal: bool | str = False, success_only: bool = True,
-                            per_skill: int = 0, zoom: bool = False, look_frame: str = ""):
+                            per_skill: int = 0, zoom: bool = False, look_frame: str = "",
+                            max_ref_offset_m: float = 0.0):
         """The episodes as the diffusion trainer's ``EpisodeDataset``.
 
         Args:
@@ -450,6 +451,12 @@ class EpisodeStore:
                 (:func:`episode_reference_label`; :mod:`brickcraft.skills.diffusion.target_head`); ``target_xyz``:
                 the same with z relative to the target's designed body top (:func:`episode_target_top_z_m`);
                 ``""``: none.
+            max_ref_offset_m: with a look frame, leave out demonstrations whose reference is not in the look's view:
+                its top-face centre (the release x/y less tau's designed offset, :func:`episode_reference_label`)
+                farther than this along x or y from the point straight below the hand camera at the look pose
+                (0.048 m: the top view's half width). There the look approach's estimate missed: the window shows
+                nothing of where the expert went, and one such outlier stretches the action normalizer's range
+                several times over. The dataset's ``dropped`` names each one left out. 0 = keep all.
         """
         from brickcraft.skills.look import LookFrame
         from brickcraft.skills.diffusion.dataset import EpisodeDataset
@@ -475,10 +482,26 @@ class EpisodeStore:
             raise StoreError(f"as_training_dataset: per_skill must be >= 0, got {per_skill}")
         if per_skill:
             refs = subsample_per_skill(refs, int(per_skill))
-        eps = []
+        if max_ref_offset_m < 0:
+            raise StoreError(f"as_training_dataset: max_ref_offset_m must be >= 0, got {max_ref_offset_m}")
+        if max_ref_offset_m and not look_frame:
+            raise StoreError("as_training_dataset: max_ref_offset_m needs a look frame (a zoom_source look | "
+                             "look_top policy)")
+        eps, dropped = [], []
         for r in refs:
-            a = r.load(("ws_rgb", "wrist_rgb", "proprio", "action", "tau") + (("zoom_rgb",) if zoom else ())
+            a = r.load(("ws_rgb", "wrist_rgb", "proprio", "action", "tau") + (("zoom_rgb",) if zoom or look_frame
+                                                                               else ())
                        + (("look_xy_m",) if look_frame else ()))
+            if max_ref_offset_m:
+                _, below = episode_top_view(r.info, a["zoom_rgb"][0], a["proprio"][0])
+                ref_xy, _ = episode_reference_label(r.info, release_xy_m(a["action"]) - below)
+                off = float(np.abs(ref_xy).max())
+                if off > max_ref_offset_m:
+                    dropped.append({"episode": int(r.episode), "case": r.info.get("case"),
+                                    "ref_offset_m": round(off, 4)})
+                    continue
+            if not zoom:
+                a.pop("zoom_rgb", None)
             z0 = 0.0
             if look_frame in ("top", "target", "target_xyz"):
                 view, centre = episode_top_view(r.info, a["zoom_rgb"][0], a["proprio"][0])
@@ -506,7 +529,10 @@ class EpisodeStore:
                 a["goal_rgb"] = r.load((), [goal_layer])["goal_rgb"]
             a.pop("ws_rgb_raw", None)
             eps.append(a)
-        return EpisodeDataset(eps)
+        if not eps:
+            raise StoreError(f"{self.root}: in all {len(refs)} episodes the reference is farther than "
+                             f"max_ref_offset_m={max_ref_offset_m} from the look's centre")
+        return EpisodeDataset(eps, dropped=dropped)
 
 
 def release_xy_m(action: np.ndarray) -> np.ndarray:

@@ -36,6 +36,10 @@ class TrainSettings:
         per_skill: train on at most this many demonstrations per skill, evenly spaced over the store's (the
             data-scaling rows); 0 = all.
         split: demonstration split.
+        max_ref_offset_m: look-frame policies: leave out demonstrations whose reference lies farther than this
+            (along x or y) from the point below the hand camera at the look pose, i.e. outside the look's view
+            (``EpisodeStore.as_training_dataset``); the episodes left out are logged and recorded in the
+            checkpoint's ``extra["dropped"]``. 0 = keep all.
         steps, batch_size, lr, warmup_steps, grad_clip: optimisation (``TrainConfig``).
         checkpoint_every, plot_every: periodic ``checkpoints/latest.pt`` / ``loss_curve.png``.
         num_threads: torch threads (1 on a shared machine).
@@ -54,6 +58,7 @@ class TrainSettings:
     skills: list = field(default_factory=list)
     per_skill: int = 0
     split: str = "seen"
+    max_ref_offset_m: float = 0.0
     steps: int = 20000
     batch_size: int = 64
     lr: float = 1e-4
@@ -83,6 +88,7 @@ class TrainOutcome:
     resumed_from_step: int
     rollouts: list = field(default_factory=list)
     rollout_wall_s: float = 0.0
+    num_dropped: int = 0
 
 
 def command_line() -> str:
@@ -100,13 +106,17 @@ def load_dataset(store: Any, s: TrainSettings, variant: str, zoom: bool = False,
     with the target head, ``target_xyz`` with its ``frame_z``; ``EpisodeStore.as_training_dataset``)."""
     skills = list(s.skills) or None
     s.overlay = s.overlay.removeprefix("overlay.")  # a style name or the overlay group's stage name
+    if s.max_ref_offset_m and not look_frame:
+        raise ValueError(f"train: max_ref_offset_m={s.max_ref_offset_m} needs a look-frame policy (a preset with "
+                         f"zoom_source look | look_top); set train.max_ref_offset_m=0")
+    look = {"look_frame": look_frame, "max_ref_offset_m": float(s.max_ref_offset_m)}
     if variant == "gi_dp":
         return store.as_training_dataset(skills, s.split, workspace="raw", goal=s.goal, per_skill=s.per_skill,
-                                         zoom=zoom, look_frame=look_frame)
+                                         zoom=zoom, **look)
     if s.overlay not in ("dim", "bbox"):
         raise ValueError(f"train: overlay must be 'dim' or 'bbox', got {s.overlay!r}")
     return store.as_training_dataset(skills, s.split, workspace=f"manual_{s.overlay}", per_skill=s.per_skill,
-                                     zoom=zoom, look_frame=look_frame)
+                                     zoom=zoom, **look)
 
 
 def _recorded_start(store: Any) -> str:
@@ -161,6 +171,11 @@ def train_from_store(store: Any, s: TrainSettings, out_dir: str | Path, seed: in
             "goal": s.goal if cfg.variant == "gi_dp" else "", "store": str(getattr(store, "root", store)),
             "skills": list(s.skills), "per_skill": int(s.per_skill), "split": s.split,
             "num_episodes": len(dataset), "start": _recorded_start(store)}
+    if s.max_ref_offset_m:
+        info.update(max_ref_offset_m=float(s.max_ref_offset_m), dropped=list(dataset.dropped))
+    for d in dataset.dropped:
+        print(f"train: left out episode {d['episode']} ({d['case']}): its reference is {d['ref_offset_m']} m from "
+              f"the look's centre (max_ref_offset_m={s.max_ref_offset_m})", file=sys.stderr)
     _patch_extra(policy, info)
     hook = None
     if s.rollouts > 0:
@@ -179,7 +194,8 @@ def train_from_store(store: Any, s: TrainSettings, out_dir: str | Path, seed: in
     wall = time.perf_counter() - t0
     final = float(sum(r.losses[-50:]) / len(r.losses[-50:])) if r.losses else float("nan")
     return TrainOutcome(r.checkpoint, r.loss_curve_png, r.steps, final, r.samples_per_s, wall, len(dataset), start,
-                        hook.history() if hook is not None else [], hook.wall_s if hook is not None else 0.0)
+                        hook.history() if hook is not None else [], hook.wall_s if hook is not None else 0.0,
+                        len(dataset.dropped))
 
 
 def _patch_extra(policy: Any, info: dict) -> None:

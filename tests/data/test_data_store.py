@@ -314,3 +314,10 @@ def test_per_skill_subsample_is_even_over_each_skill_and_keeps_order():
     kept = [r.episode for r in subsample_per_skill(refs, 3)]
     assert kept == [0, 4, 9, 1000, 1002, 1003] or kept == [0, 4, 9, 1000, 1001, 1003]
     assert [r.episode for r in subsample_per_skill(refs, 50)] == [r.episode for r in refs]
+
+
+def test_leaving_out_missed_looks_is_refused_for_a_policy_without_a_look():
+    from brickcraft.data.train import TrainSettings, load_dataset
+
+    with pytest.raises(ValueError, match="max_ref_offset_m=0.05 needs a look-frame policy"):
+        load_dataset(object(), TrainSettings(preset="small", max_ref_offset_m=0.05), "brickcraft")

@@ -157,6 +157,23 @@ def test_a_look_demonstration_records_the_window_and_trains_in_the_look_frame(tm
     assert top["zoom_rgb"].shape == ep["zoom_rgb"].shape and not (top["zoom_rgb"][0] == ep["zoom_rgb"][0]).all()
     with pytest.raises(Exception, match="look_frame must be"):
         EpisodeStore(tmp_path).as_training_dataset(workspace="raw", zoom=True, look_frame="sideways")
+    # a look that missed: the same demonstration with the expert's path 10 cm away, its reference outside the view
+    store = EpisodeStore(tmp_path)
+    missed = {k: v for k, v in ep.items() if k != "ws_rgb_raw"}
+    missed["action"] = ep["action"].copy()
+    missed["action"][:, 0] += 0.10
+    store.write_episode(1, missed, {k: v for k, v in e.items() if k not in ("episode", "file", "steps", "bytes",
+                                                                           "sha256")})
+    kept = store.as_training_dataset(workspace="raw", zoom=True, look_frame="target_xyz", max_ref_offset_m=0.048)
+    assert len(kept) == 1 and [d["episode"] for d in kept.dropped] == [1]
+    assert 0.09 < kept.dropped[0]["ref_offset_m"] < 0.15
+    everything = store.as_training_dataset(workspace="raw", zoom=True, look_frame="target_xyz")  # 0 keeps all
+    assert len(everything) == 2 and not everything.dropped
+    assert np.allclose(kept.episodes[0]["action"], everything.episodes[0]["action"])
+    with pytest.raises(Exception, match="max_ref_offset_m needs a look frame"):
+        store.as_training_dataset(workspace="raw", max_ref_offset_m=0.048)
+    with pytest.raises(Exception, match="in all 2 episodes"):
+        store.as_training_dataset(workspace="raw", look_frame="window", max_ref_offset_m=1e-6)
 
 
 class _StayNet:

@@ -20,7 +20,7 @@ key             dtype / shape           meaning
 from __future__ import annotations
 
 import hashlib
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterable
 
@@ -60,9 +60,11 @@ def _check_episode(i: int, ep: dict[str, Any]) -> None:
 
 @dataclass
 class EpisodeDataset:
-    """A list of episodes (dicts of arrays, see the module docstring)."""
+    """A list of episodes (dicts of arrays, see the module docstring); ``dropped``: what its source left out and
+    why (one dict per episode, for the training log and the checkpoint)."""
 
     episodes: list[dict[str, Any]]
+    dropped: list[dict[str, Any]] = field(default_factory=list)
 
     def __post_init__(self) -> None:
         if not self.episodes:
@@ -114,7 +116,7 @@ class EpisodeDataset:
             if ep.get("goal_rgb") is not None:
                 new["goal_rgb"] = resize_square_uint8(ep["goal_rgb"][None], size)[0]
             out.append(new)
-        return EpisodeDataset(out)
+        return EpisodeDataset(out, dropped=list(self.dropped))
 
     @classmethod
     def from_npz(cls, paths: Iterable[str | Path]) -> "EpisodeDataset":
