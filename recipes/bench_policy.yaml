@@ -5,7 +5,7 @@
 # batched call, per-step median) measured interleaved. metrics.json: policy/infer_ms_median/samples_<k>.
 name: bench_policy
 seed: 0
-checkpoint: brickcraft/skills/weights/policy_small_look_abs.pt   # the policy=diffusion default
+checkpoint: brickcraft/skills/weights/policy_small_look_abs2.pt   # the policy=diffusion default
 
 pipeline:
   latency: {stage: bench.policy, config: {checkpoint: "${checkpoint}", samples: [1, 4], iters: 30, threads: 1}}

@@ -21,6 +21,9 @@ from typing import Any, Callable, Iterable
 
 from brickcraft.skills.learned import expected_policy_config
 
+#: the look's top view's half width (m; 96 px at 1 mm): a reference farther from its centre is not in the view
+LOOK_VIEW_HALF_M = 0.048
+
 
 @dataclass
 class TrainSettings:
@@ -39,7 +42,8 @@ class TrainSettings:
         max_ref_offset_m: look-frame policies: leave out demonstrations whose reference lies farther than this
             (along x or y) from the point below the hand camera at the look pose, i.e. outside the look's view
             (``EpisodeStore.as_training_dataset``); the episodes left out are logged and recorded in the
-            checkpoint's ``extra["dropped"]``. 0 = keep all.
+            checkpoint's ``extra["dropped"]``. ``None``: :data:`LOOK_VIEW_HALF_M` for a look-frame policy, off
+            otherwise; 0 = keep all.
         steps, batch_size, lr, warmup_steps, grad_clip: optimisation (``TrainConfig``).
         checkpoint_every, plot_every: periodic ``checkpoints/latest.pt`` / ``loss_curve.png``.
         num_threads: torch threads (1 on a shared machine).
@@ -58,7 +62,7 @@ class TrainSettings:
     skills: list = field(default_factory=list)
     per_skill: int = 0
     split: str = "seen"
-    max_ref_offset_m: float = 0.0
+    max_ref_offset_m: float | None = None
     steps: int = 20000
     batch_size: int = 64
     lr: float = 1e-4
@@ -106,6 +110,10 @@ def load_dataset(store: Any, s: TrainSettings, variant: str, zoom: bool = False,
     with the target head, ``target_xyz`` with its ``frame_z``; ``EpisodeStore.as_training_dataset``)."""
     skills = list(s.skills) or None
     s.overlay = s.overlay.removeprefix("overlay.")  # a style name or the overlay group's stage name
+    if s.max_ref_offset_m is None:
+        s.max_ref_offset_m = LOOK_VIEW_HALF_M if look_frame else 0.0
+    if isinstance(s.max_ref_offset_m, bool) or not isinstance(s.max_ref_offset_m, (int, float)):
+        raise ValueError(f"train: max_ref_offset_m must be a number (m) or null, got {s.max_ref_offset_m!r}")
     if s.max_ref_offset_m and not look_frame:
         raise ValueError(f"train: max_ref_offset_m={s.max_ref_offset_m} needs a look-frame policy (a preset with "
                          f"zoom_source look | look_top); set train.max_ref_offset_m=0")
@@ -157,8 +165,8 @@ def train_from_store(store: Any, s: TrainSettings, out_dir: str | Path, seed: in
                              f"recorded the {held} one (collect with collect.zoom_source={cfg.zoom_source})")
     target = "target_xyz" if cfg.target_head.frame_z else "target"
     frames = {"look": "window", "look_top": target if cfg.target_head.enabled else "top"}
-    dataset = load_dataset(store, s, cfg.variant, zoom=bool(cfg.use_zoom),
-                           look_frame=frames.get(cfg.zoom_source, "") if cfg.use_zoom else "")
+    look_frame = frames.get(cfg.zoom_source, "") if cfg.use_zoom else ""
+    dataset = load_dataset(store, s, cfg.variant, zoom=bool(cfg.use_zoom), look_frame=look_frame)
     tc = TrainConfig(steps=s.steps, batch_size=s.batch_size, lr=s.lr, warmup_steps=s.warmup_steps,
                      grad_clip=s.grad_clip, seed=int(seed), checkpoint_every=s.checkpoint_every,
                      plot_every=s.plot_every, num_threads=s.num_threads)
@@ -171,7 +179,7 @@ def train_from_store(store: Any, s: TrainSettings, out_dir: str | Path, seed: in
             "goal": s.goal if cfg.variant == "gi_dp" else "", "store": str(getattr(store, "root", store)),
             "skills": list(s.skills), "per_skill": int(s.per_skill), "split": s.split,
             "num_episodes": len(dataset), "start": _recorded_start(store)}
-    if s.max_ref_offset_m:
+    if look_frame:
         info.update(max_ref_offset_m=float(s.max_ref_offset_m), dropped=list(dataset.dropped))
     for d in dataset.dropped:
         print(f"train: left out episode {d['episode']} ({d['case']}): its reference is {d['ref_offset_m']} m from "

@@ -150,7 +150,7 @@ class BenchPolicyStage(Stage):
 
     @_dc.dataclass
     class Config:
-        checkpoint: str = "brickcraft/skills/weights/policy_small_look_abs.pt"
+        checkpoint: str = "brickcraft/skills/weights/policy_small_look_abs2.pt"
         samples: list = _dc.field(default_factory=lambda: [1, 4])
         iters: int = 30
         threads: int = 1

@@ -5,6 +5,6 @@ defaults:
   - diffusion
   - _self_
 _stage_: policy.gi_dp
-checkpoint: brickcraft/skills/weights/policy_small_gi_dp_look.pt  # committed (docs/learned.md); relative to cwd or
+checkpoint: brickcraft/skills/weights/policy_small_gi_dp_look2.pt  # committed (docs/learned.md); relative to cwd or
                       # repo root (policy_small_gi_dp.pt: the staging-start design, preset gi_dp, approach staging)
 preset: gi_dp_look    # gi_dp_look (the look window) | gi_dp | gi_dp_resnet18 (no tau, no manual; rendered goal image)

@@ -321,3 +321,13 @@ def test_leaving_out_missed_looks_is_refused_for_a_policy_without_a_look():
 
     with pytest.raises(ValueError, match="max_ref_offset_m=0.05 needs a look-frame policy"):
         load_dataset(object(), TrainSettings(preset="small", max_ref_offset_m=0.05), "brickcraft")
+
+    class _Store:
+        def as_training_dataset(self, *args, **kwargs):
+            return kwargs["max_ref_offset_m"]
+
+    # unset: the look's top-view half width for a look-frame policy, off for any other
+    assert load_dataset(_Store(), TrainSettings(preset="small"), "brickcraft") == 0.0
+    assert load_dataset(_Store(), TrainSettings(preset="gi_dp_look"), "gi_dp", look_frame="window") == 0.048
+    assert load_dataset(_Store(), TrainSettings(preset="gi_dp_look", max_ref_offset_m=0.0), "gi_dp",
+                        look_frame="window") == 0.0

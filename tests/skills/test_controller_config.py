@@ -46,7 +46,7 @@ def test_gi_dp_inherits_diffusion_through_hydra_defaults():
     g = OmegaConf.to_container(compose(ROOT / "recipes/castle.yaml",
                                        ["policy=gi_dp", "policy.rules.slow_zone.step_m=0.001"]).policy)
     assert g["_stage_"] == "policy.gi_dp" and g["preset"] == "gi_dp_look"
-    assert g["checkpoint"].endswith("gi_dp_look.pt")
+    assert g["checkpoint"].endswith("gi_dp_look2.pt")
     assert g["rules"]["slow_zone"]["step_m"] == 0.001  # a dotted override reaches the inherited tree
     g["rules"]["slow_zone"]["step_m"] = d["rules"]["slow_zone"]["step_m"]
     assert {k: v for k, v in g.items() if k not in ("_stage_", "preset", "checkpoint")} == \
