@@ -492,9 +492,10 @@ class EpisodeStore:
             a = r.load(("ws_rgb", "wrist_rgb", "proprio", "action", "tau") + (("zoom_rgb",) if zoom or look_frame
                                                                                else ())
                        + (("look_xy_m",) if look_frame else ()))
+            top = None  # the look's top view and its centre, made once for the check and the frame
             if max_ref_offset_m:
-                _, below = episode_top_view(r.info, a["zoom_rgb"][0], a["proprio"][0])
-                ref_xy, _ = episode_reference_label(r.info, release_xy_m(a["action"]) - below)
+                top = episode_top_view(r.info, a["zoom_rgb"][0], a["proprio"][0])
+                ref_xy, _ = episode_reference_label(r.info, release_xy_m(a["action"]) - top[1])
                 off = float(np.abs(ref_xy).max())
                 if off > max_ref_offset_m:
                     dropped.append({"episode": int(r.episode), "case": r.info.get("case"),
@@ -504,7 +505,9 @@ class EpisodeStore:
                 a.pop("zoom_rgb", None)
             z0 = 0.0
             if look_frame in ("top", "target", "target_xyz"):
-                view, centre = episode_top_view(r.info, a["zoom_rgb"][0], a["proprio"][0])
+                if top is None:
+                    top = episode_top_view(r.info, a["zoom_rgb"][0], a["proprio"][0])
+                view, centre = top
                 a["zoom_rgb"] = np.repeat(view[None], len(a["zoom_rgb"]), axis=0)
                 if look_frame.startswith("target"):
                     release = release_xy_m(a["action"])
