@@ -92,6 +92,37 @@ def compare_controls(runs: Sequence[Sequence], labels: Sequence[str]) -> dict[st
     return out
 
 
+#: the per-trial fields :func:`trial_rows` keeps (those a trial result lacks are left out of its row)
+TRIAL_FIELDS = ("name", "skill", "split", "seed", "success", "failure", "cycles", "privileged", "start",
+                "start_to_target_xy_m")
+
+
+def trial_rows(runs: Sequence[Sequence], labels: Sequence[str]) -> list[dict]:
+    """One JSON-ready row per trial of every run, labelled with its policy (``trials.jsonl``): two evaluation runs
+    on the same trial specs can then be compared trial by trial (paired) later."""
+    if len(runs) != len(labels):
+        raise ValueError(f"controls: {len(runs)} runs for {len(labels)} labels")
+    rows = []
+    for label, r in zip(labels, runs):
+        for t in r:
+            row = {"policy": label}
+            row.update({k: getattr(t, k) for k in TRIAL_FIELDS if hasattr(t, k)})
+            rows.append(row)
+    return rows
+
+
+def failure_counts(runs: Sequence[Sequence], labels: Sequence[str]) -> dict[str, int]:
+    """``<label>/failures/<class>``: how many of each run's trials failed by each class (``unknown`` when a failed
+    trial names none)."""
+    out: dict[str, int] = {}
+    for label, r in zip(labels, runs):
+        for t in r:
+            if not t.success:
+                k = f"{label}/failures/{getattr(t, 'failure', None) or 'unknown'}"
+                out[k] = out.get(k, 0) + 1
+    return out
+
+
 def controls_markdown(metrics: dict, labels: Sequence[str], title: str = "The method beside its controls") -> str:
     """Markdown table: per policy all / seen / unseen / per-skill rates (± SE) and the paired difference."""
     skills = sorted({k.rsplit("/", 1)[1] for k in metrics if k.startswith(f"{labels[0]}/success_rate/")} -
@@ -111,6 +142,13 @@ def controls_markdown(metrics: dict, labels: Sequence[str], title: str = "The me
                      f"{pct(g('success_rate/seen'))} / {pct(g('success_rate/unseen'))} % | "
                      + " / ".join(pct(g(f'success_rate/{s}')) for s in skills) + " % | "
                      f"{diff} | {int(g('privileged') or 0)} |")
+    fails = sorted({k.split("/failures/", 1)[1] for k in metrics if "/failures/" in k})
+    if fails:
+        lines += ["", "Failed trials by class:", "", "| policy | " + " | ".join(fails) + " |",
+                  "|" + "---|" * (len(fails) + 1)]
+        for lb in labels:
+            lines.append(f"| {lb} | " + " | ".join(str(int(metrics.get(f"{lb}/failures/{f}", 0))) for f in fails)
+                         + " |")
     return "\n".join(lines) + "\n"
 
 

@@ -384,8 +384,9 @@ class PolicySpecsStage(Stage):
 
 @register("eval.compare_controls")
 class CompareControlsStage(Stage):
-    """The method (first run) beside every control on the same trials: rates ± SE, paired differences ± SE
-    (:mod:`brickcraft.evaluation.controls`); writes ``controls_report.md`` and ``controls.png``."""
+    """The method (first run) beside every control on the same trials: rates ± SE, paired differences ± SE and
+    failure classes (:mod:`brickcraft.evaluation.controls`); writes ``controls_report.md``, ``controls.png`` and
+    ``trials.jsonl`` (one row per trial and policy)."""
 
     version = "1"
     inputs = {"results": list, "labels": list}
@@ -397,11 +398,17 @@ class CompareControlsStage(Stage):
         title: str = "Single-step success, method and controls"
 
     def run(self, ctx, results, labels):
-        from brickcraft.evaluation.controls import compare_controls, controls_markdown, plot_controls
+        import json
+
+        from brickcraft.evaluation.controls import (compare_controls, controls_markdown, failure_counts,
+                                                    plot_controls, trial_rows)
 
         m = compare_controls(results, labels)
+        m.update(failure_counts(results, labels))
         run_dir = getattr(ctx, "run_dir", None)
         if run_dir is not None:
+            atomic_write_text(run_dir / "trials.jsonl",
+                              "".join(json.dumps(r, sort_keys=True) + "\n" for r in trial_rows(results, labels)))
             atomic_write_text(run_dir / "controls_report.md", controls_markdown(m, labels, self.config.title))
             plot_controls(m, labels, run_dir / "controls.png", self.config.title)
         if hasattr(ctx, "add_metrics"):

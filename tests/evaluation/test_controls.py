@@ -59,3 +59,21 @@ def test_controls_recipe_validates_and_refuses_an_unknown_control():
     with pytest.raises(ValueError, match="policies.bad"):
         PolicySpecsConfig(policies={"bad": {"_stage_": "policy.diffusion", "chekpoint": "x"}})
     assert PolicySpecsConfig(policies={"null": {"_stage_": "policy.null"}}, select=[None]).select == ["null"]
+
+
+def test_trial_rows_and_failure_classes_are_kept_per_policy():
+    from brickcraft.evaluation.controls import failure_counts, trial_rows
+
+    method, null = _trials([1, 0, 0]), _trials([0, 0, 0])
+    method[1].failure, method[2].failure = "misalignment", None
+    for t in null:
+        t.failure = "grasp"
+    rows = trial_rows([method, null], ["brickcraft", "null"])
+    assert len(rows) == 6 and rows[0] == {"policy": "brickcraft", "name": "c0", "seed": 1000, "skill": "stack",
+                                          "split": "unseen", "success": True, "privileged": 0}
+    assert rows[4]["policy"] == "null" and rows[4]["failure"] == "grasp"
+    f = failure_counts([method, null], ["brickcraft", "null"])
+    assert f == {"brickcraft/failures/misalignment": 1, "brickcraft/failures/unknown": 1, "null/failures/grasp": 3}
+    m = compare_controls([method, null], ["brickcraft", "null"])
+    md = controls_markdown({**m, **f}, ["brickcraft", "null"])
+    assert "| brickcraft | 0 | 1 | 1 |" in md and "| null | 3 | 0 | 0 |" in md
