@@ -12,6 +12,8 @@ other settings is refused before it records anything.
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -91,12 +93,37 @@ def demo_job(job: DemoJob) -> SkillTrialJob:
                          start="staging" if s.start in ("coarse", "look") else s.start)
 
 
+@functools.lru_cache(maxsize=2)
+def _takeover_network(checkpoint: str, preset: str) -> Any:
+    """The takeover's network, loaded (and checked against its preset) once per process."""
+    from brickcraft.skills.learned import LearnedConfig, load_learned_policy
+
+    return load_learned_policy(LearnedConfig(checkpoint=checkpoint, preset=preset, approach="look")).inner.policy
+
+
+def takeover_cycles(seed: int, max_cycles: int) -> int:
+    """How many cycles the learned policy drives before the expert takes over (uniform, from the seed)."""
+    return int(np.random.default_rng([int(seed), 7]).integers(0, int(max_cycles) + 1))
+
+
 def demonstrator(job: DemoJob, trial: SkillTrialJob) -> Any:
     """The scripted expert; for ``start: coarse`` / ``look`` behind the non-learned coarse / look approach (the
     expert from its hover or look pose; :class:`~brickcraft.skills.approach.CoarseApproachPolicy`,
-    :class:`~brickcraft.skills.look.LookApproachPolicy`)."""
+    :class:`~brickcraft.skills.look.LookApproachPolicy`); with ``takeover_checkpoint`` after that checkpoint's
+    own first cycles (:class:`~brickcraft.data.takeover.TakeoverPolicy`)."""
+    s = job.settings
+    if s.takeover_checkpoint:
+        from brickcraft.data.takeover import TakeoverPolicy
+        from brickcraft.skills.learned import LearnedConfig, LearnedPolicy
+
+        cfg = dataclasses.replace(trial.scripted, recover_clearance_m=s.recover_clearance_m)
+        learned = LearnedPolicy(_takeover_network(s.takeover_checkpoint, s.takeover_preset),
+                                LearnedConfig(checkpoint=s.takeover_checkpoint, preset=s.takeover_preset,
+                                              approach="look", seed=job.seed))
+        return LookApproachPolicy(TakeoverPolicy(learned, ScriptedExpert(cfg, job.seed),
+                                                 takeover_cycles(job.seed, s.takeover_max_cycles)))
     expert = ScriptedExpert(trial.scripted, job.seed)
-    if job.settings.start == "look":
+    if s.start == "look":
         return LookApproachPolicy(expert)
     return CoarseApproachPolicy(expert) if job.settings.start == "coarse" else expert
 
@@ -119,8 +146,9 @@ def record_demo(job: DemoJob, store: EpisodeStore | None = None) -> dict:
     step = job.case.plan_step()
     t0 = time.perf_counter()
     rec = EpisodeRecorder()
-    r = run_job(trial, RecordingPolicy(demonstrator(job, trial), rec, masks=s.masks, zoom=s.zoom,
-                                       zoom_source=s.zoom_source, seed=job.seed))
+    demo = demonstrator(job, trial)
+    r = run_job(trial, RecordingPolicy(demo, rec, masks=s.masks, zoom=s.zoom, zoom_source=s.zoom_source,
+                                       seed=job.seed))
     wall = time.perf_counter() - t0
     tau = step.tau.paper()
     info = {"case": job.case.name, "case_file": job.case_file, "structure": job.case.base.name,
@@ -128,6 +156,11 @@ def record_demo(job: DemoJob, store: EpisodeStore | None = None) -> dict:
             "skill": job.case.skill, "split": job.case.split, "seed": job.seed, "success": bool(r.success),
             "failure": r.failure, "cycles": int(r.cycles), "wall_s": round(wall, 3), "start": s.start,
             "start_to_target_xy_m": r.start_to_target_xy_m}
+    if s.takeover_checkpoint:
+        inner = demo.inner
+        off = inner.offset_mm
+        info.update(takeover_cycles=int(inner.learned_cycles), takeover_phase=inner.learned_phase,
+                    takeover_offset_mm=None if off is None else round(float(off), 3))
     if len(rec) == 0:
         # the approach before the expert failed (e.g. the look's perception): nothing to learn from, but the
         # collection goes on and the summary counts it as a failed, unrecorded demonstration

@@ -166,6 +166,8 @@ class RecordingPolicy:
         action = self.policy.act(obs)
         if not getattr(self.policy, "handed_over", True):  # the coarse approach's carry: not the expert's skill
             return action
+        if not getattr(self.policy, "recording", True):  # a takeover's learned cycles (data.takeover)
+            return action
         masks = None
         if self.masks:
             seg = obs.frames[self.recorder.views[0]].seg

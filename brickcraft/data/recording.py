@@ -42,6 +42,15 @@ class DemoSettings:
             that hover is recorded (the hover's error is the one the camera jitter causes in trials), or ``look``: the
             staging start, then the non-learned look approach (:mod:`brickcraft.skills.look`), then the expert;
             only the expert's cycles from the look pose are recorded.
+        takeover_checkpoint: DAgger-style takeover demonstrations (``start: look`` only;
+            :mod:`brickcraft.data.takeover`): this learned checkpoint drives the fine phase first, for a number of
+            cycles drawn uniformly from ``[0, takeover_max_cycles]`` by the demonstration's seed (fewer when its
+            press begins), then the expert takes over from that state; only the expert's cycles are recorded.
+            ``""``: none (the expert from the look pose).
+        takeover_preset: that checkpoint's policy preset.
+        takeover_max_cycles: the most cycles the learned policy drives.
+        recover_clearance_m: the expert's recovery lift after a takeover: the held brick's bottom this far above
+            the structure's top (``ScriptedConfig.recover_clearance_m``).
     """
 
     image_size: int = 96
@@ -56,8 +65,18 @@ class DemoSettings:
     start: str = "held"
     zoom: int = 0
     zoom_source: str = "workspace"
+    takeover_checkpoint: str = ""
+    takeover_preset: str = "small_look_target_abs"
+    takeover_max_cycles: int = 40
+    recover_clearance_m: float = 0.015
 
     def __post_init__(self) -> None:
+        if self.takeover_checkpoint and self.start != "look":
+            raise ValueError(f"demonstrations: takeover_checkpoint needs start 'look' (the learned fine phase "
+                             f"behind the look approach), got start={self.start!r}")
+        if self.takeover_max_cycles < 0 or self.recover_clearance_m <= 0:
+            raise ValueError(f"demonstrations: takeover_max_cycles must be >= 0 and recover_clearance_m > 0, got "
+                             f"{self.takeover_max_cycles} / {self.recover_clearance_m}")
         if self.zoom_source not in ("workspace", "wrist", "look"):
             raise ValueError(f"demonstrations: zoom_source must be 'workspace', 'wrist' or 'look', got "
                              f"{self.zoom_source!r}")

@@ -15,6 +15,12 @@ of the structure's top, so the perturbation never pushes the brick into a neighb
 (unperturbed) action, which is what a recorder should store. A policy trained on it sees off-target states
 during the descent and the expert's correction back, instead of only on-target states.
 
+Recovery from another policy's state (``recover_clearance_m`` > 0; the DAgger-style takeover of
+:mod:`brickcraft.data.takeover`): the expert plans from wherever that policy left the held brick. Within
+``recover_tol_mm`` of the aligned x/y and above the touch height it goes straight on to the studs and presses; farther
+off it lifts only until the held brick's bottom is ``recover_clearance_m`` above the structure's top (not the full
+``clearance_m``), moves over the target and descends. So the recorded correction is the one that state needs.
+
 Interface as a policy: ``reset(ctx, obs, privileged)``, then ``act(obs) -> Action`` once per control cycle until
 ``done``. ``views`` lists the camera views it needs (none).
 
@@ -61,6 +67,8 @@ class ScriptedConfig:
     dart_corr: float = 0.85
     dart_clear_m: float = 0.004
     dart_fade_m: float = 0.01
+    recover_clearance_m: float = 0.0
+    recover_tol_mm: float = 1.0
 
 
 class PolicyDone(RuntimeError):
@@ -137,6 +145,8 @@ class ScriptedExpert:
         self._bottom_below_ee = 0.0
         self._dart = np.zeros(2)
         self.label: Action | None = None
+        #: recovery mode: the x/y distance from the aligned pose it planned from (mm)
+        self.recover_offset_mm: float | None = None
 
     @property
     def done(self) -> bool:
@@ -171,6 +181,9 @@ class ScriptedExpert:
         press = ee_pos + align - np.array([0, 0, cfg.press_depth_m])
         above = np.array([ee_pos[0], ee_pos[1], safe_z]) + free_noise
         retreat = press + np.array([0, 0, cfg.retreat_m]) + free_noise
+        if cfg.recover_clearance_m > 0:
+            return self._recovery(cur, cur_yaw, seat_yaw, ee_pos, aligned, touch, press, retreat, float(top_z),
+                                  held_bottom_below_ee, free_noise)
         return [
             Waypoint(np.array([cur[0], cur[1], max(safe_z, cur[2])]), cur_yaw, 1.0, cfg.speed_mps, name="lift"),
             Waypoint(above, seat_yaw + yaw_noise, 1.0, cfg.speed_mps, name="above"),
@@ -180,6 +193,30 @@ class ScriptedExpert:
             Waypoint(press, seat_yaw, 0.0, cfg.press_speed_mps, hold=cfg.release_hold, name="release"),
             Waypoint(retreat, seat_yaw, 0.0, cfg.speed_mps, name="retreat"),
         ]
+
+    def _recovery(self, cur: np.ndarray, cur_yaw: float, seat_yaw: float, ee_pos: np.ndarray, aligned: np.ndarray,
+                  touch: np.ndarray, press: np.ndarray, retreat: np.ndarray, top_z: float, bottom_below_ee: float,
+                  free_noise: np.ndarray) -> list[Waypoint]:
+        """Waypoints from another policy's state (see the module docstring): on to the studs when close, else a low
+        lift, a move over the target and the descent."""
+        cfg = self.cfg
+        off_mm = float(np.hypot(*(np.asarray(cur[:2]) - ee_pos[:2]))) * 1000.0
+        self.recover_offset_mm = off_mm
+        tail = [Waypoint(press, seat_yaw, 1.0, cfg.press_speed_mps, hold=cfg.press_hold, name="press"),
+                Waypoint(press, seat_yaw, 0.0, cfg.press_speed_mps, hold=cfg.release_hold, name="release"),
+                Waypoint(retreat, seat_yaw, 0.0, cfg.speed_mps, name="retreat")]
+        if off_mm <= cfg.recover_tol_mm and cur[2] >= touch[2]:
+            head = [Waypoint(aligned, seat_yaw, 1.0, cfg.align_speed_mps, hold=1, name="aligned")] \
+                if cur[2] > aligned[2] else []
+            return head + [Waypoint(touch, seat_yaw, 1.0, cfg.align_speed_mps, name="aligned")] + tail
+        low_z = max(top_z + cfg.recover_clearance_m + bottom_below_ee, float(aligned[2]) + cfg.recover_clearance_m)
+        above = np.array([ee_pos[0], ee_pos[1], max(low_z, min(float(cur[2]), low_z + cfg.clearance_m))])
+        above[:2] += free_noise[:2]
+        return [Waypoint(np.array([cur[0], cur[1], max(low_z, float(cur[2]))]), cur_yaw, 1.0, cfg.speed_mps,
+                         name="lift"),
+                Waypoint(above, seat_yaw, 1.0, cfg.speed_mps, name="above"),
+                Waypoint(aligned, seat_yaw, 1.0, cfg.align_speed_mps, hold=1, name="aligned"),
+                Waypoint(touch, seat_yaw, 1.0, cfg.align_speed_mps, name="aligned")] + tail
 
     def reset(self, ctx: StepContext, obs: Observation, privileged: Privileged) -> None:
         """Plan the motion for the step of ``ctx`` from the ground truth now (``privileged``)."""

@@ -24,3 +24,9 @@ zoom: 2                     # also record zoom_rgb (0 = none): look: the hand ca
                             # 3x crop of the workspace camera around the reference
 zoom_source: look           # look: the window kept at the look pose | workspace: that crop | wrist: the fixed
                             # window of the 2x hand camera beyond the held brick
+takeover_checkpoint: ""     # DAgger-style takeover (start look only; data/takeover.py): this checkpoint drives the
+                            # fine phase first, for 0..takeover_max_cycles cycles (seeded), then the expert
+                            # recovers from that state; only the expert's cycles are recorded
+takeover_preset: small_look_target_abs
+takeover_max_cycles: 40
+recover_clearance_m: 0.015  # the expert's recovery lift: the held brick's bottom this far above the structure's top
