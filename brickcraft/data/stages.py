@@ -309,6 +309,16 @@ class TrainDiffusionStage(Stage):
     outputs = {"checkpoint": str, "metrics": dict}
     Config = TrainStageConfig
 
+    def cache_salt(self) -> Any:
+        """The extra stores' content digests (the main store's comes with its input)."""
+        out = []
+        for p in self.config.extra_stores:
+            try:
+                out.append(EpisodeStore(p).digest())
+            except Exception as exc:  # a missing store fails in run() with a clear message
+                out.append(f"unreadable {p}: {exc}")
+        return out or None
+
     def run(self, ctx, store):
         c = self.config
         settings = TrainSettings(**{f.name: getattr(c, f.name) for f in fields(TrainSettings)})

@@ -39,6 +39,9 @@ class TrainSettings:
         per_skill: train on at most this many demonstrations per skill, evenly spaced over the store's (the
             data-scaling rows); 0 = all.
         split: demonstration split.
+        extra_stores: more episode stores whose episodes join the training set, loaded the same way (e.g. the
+            takeover demonstrations of :mod:`brickcraft.data.takeover` beside the plain ones); each must hold the
+            views the policy reads.
         max_ref_offset_m: look-frame policies: leave out demonstrations whose reference lies farther than this
             (along x or y) from the point below the hand camera at the look pose, i.e. outside the look's view
             (``EpisodeStore.as_training_dataset``); the episodes left out are logged and recorded in the
@@ -62,6 +65,7 @@ class TrainSettings:
     skills: list = field(default_factory=list)
     per_skill: int = 0
     split: str = "seen"
+    extra_stores: list = field(default_factory=list)
     max_ref_offset_m: float | None = None
     steps: int = 20000
     batch_size: int = 64
@@ -152,21 +156,23 @@ def train_from_store(store: Any, s: TrainSettings, out_dir: str | Path, seed: in
         progress: per-step callback (step, total, loss).
         command: recorded in the checkpoint (default: this process's command line).
     """
+    from brickcraft.data.store import EpisodeStore
     from brickcraft.skills.diffusion import DiffusionPolicy, TrainConfig, read_checkpoint, train_policy
 
     out = Path(out_dir)
     cfg = expected_policy_config(s.preset, s.policy)
     cfg.seed = int(seed)
-    if cfg.use_zoom:  # the one zoom_rgb key holds either crop: the store must hold the one the policy reads
-        rec = store.recorded_settings() if callable(getattr(store, "recorded_settings", None)) else None
-        held = str((rec or {}).get("zoom_source", "workspace"))
-        if held != {"look_top": "look"}.get(cfg.zoom_source, cfg.zoom_source):  # the top view is made from it
-            raise ValueError(f"train: the policy reads the {cfg.zoom_source} zoom but {getattr(store, 'root', store)} "
-                             f"recorded the {held} one (collect with collect.zoom_source={cfg.zoom_source})")
+    extra = [EpisodeStore(p) for p in s.extra_stores]
+    for st in [store, *extra]:
+        _check_zoom_source(st, cfg)
     target = "target_xyz" if cfg.target_head.frame_z else "target"
     frames = {"look": "window", "look_top": target if cfg.target_head.enabled else "top"}
     look_frame = frames.get(cfg.zoom_source, "") if cfg.use_zoom else ""
     dataset = load_dataset(store, s, cfg.variant, zoom=bool(cfg.use_zoom), look_frame=look_frame)
+    for st in extra:
+        more = load_dataset(st, s, cfg.variant, zoom=bool(cfg.use_zoom), look_frame=look_frame)
+        print(f"train: {len(more)} more episodes from {st.root}", file=sys.stderr)
+        dataset = type(dataset)(dataset.episodes + more.episodes, dataset.dropped + more.dropped)
     tc = TrainConfig(steps=s.steps, batch_size=s.batch_size, lr=s.lr, warmup_steps=s.warmup_steps,
                      grad_clip=s.grad_clip, seed=int(seed), checkpoint_every=s.checkpoint_every,
                      plot_every=s.plot_every, num_threads=s.num_threads)
@@ -178,7 +184,8 @@ def train_from_store(store: Any, s: TrainSettings, out_dir: str | Path, seed: in
             "preset": s.preset, "overlay": s.overlay if cfg.variant == "brickcraft" else "",
             "goal": s.goal if cfg.variant == "gi_dp" else "", "store": str(getattr(store, "root", store)),
             "skills": list(s.skills), "per_skill": int(s.per_skill), "split": s.split,
-            "num_episodes": len(dataset), "start": _recorded_start(store)}
+            "num_episodes": len(dataset), "start": _recorded_start(store),
+            "extra_stores": [str(st.root) for st in extra]}
     if look_frame:
         info.update(max_ref_offset_m=float(s.max_ref_offset_m), dropped=list(dataset.dropped))
     for d in dataset.dropped:
@@ -204,6 +211,17 @@ def train_from_store(store: Any, s: TrainSettings, out_dir: str | Path, seed: in
     return TrainOutcome(r.checkpoint, r.loss_curve_png, r.steps, final, r.samples_per_s, wall, len(dataset), start,
                         hook.history() if hook is not None else [], hook.wall_s if hook is not None else 0.0,
                         len(dataset.dropped))
+
+
+def _check_zoom_source(store: Any, cfg: Any) -> None:
+    """The one ``zoom_rgb`` key holds either crop: a ``use_zoom`` policy needs a store that recorded its own."""
+    if not cfg.use_zoom:
+        return
+    rec = store.recorded_settings() if callable(getattr(store, "recorded_settings", None)) else None
+    held = str((rec or {}).get("zoom_source", "workspace"))
+    if held != {"look_top": "look"}.get(cfg.zoom_source, cfg.zoom_source):  # the top view is made from it
+        raise ValueError(f"train: the policy reads the {cfg.zoom_source} zoom but {getattr(store, 'root', store)} "
+                         f"recorded the {held} one (collect with collect.zoom_source={cfg.zoom_source})")
 
 
 def _patch_extra(policy: Any, info: dict) -> None:

@@ -7,6 +7,7 @@ goal: mix              # GI-DP goal images: mix (rendered even / real odd episod
 skills: []             # [] = all skills in the store
 per_skill: 0           # at most this many demonstrations per skill, evenly spaced (data-scaling rows); 0 = all
 split: seen
+extra_stores: []       # more stores whose episodes join the training set (e.g. takeover demonstrations)
 max_ref_offset_m: null # look presets: leave out demos whose reference is farther (x or y) than this from the look's
                        # centre (null: 0.048, the top view's half width; off for other presets); 0 = keep all
 steps: 20000

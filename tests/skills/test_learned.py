@@ -84,6 +84,26 @@ def test_train_stage_writes_a_checkpoint_that_policy_diffusion_loads(tmp_path):
     assert m2["train/resumed_from_step"] == 3 and m2["train/steps"] == 5
 
 
+def test_extra_stores_join_the_training_set_and_the_cache_key(tmp_path):
+    store = _synthetic_store(tmp_path / "store")
+    more = _synthetic_store(tmp_path / "more", episodes=3)
+    cfg = TrainDiffusionStage.Config(policy=TINY, steps=1, batch_size=4, warmup_steps=1, plot_every=0,
+                                     extra_stores=[str(more.root)])
+    stage = TrainDiffusionStage(cfg)
+    salt = stage.cache_salt()
+    out = stage.run(make_context("train", seed=0, run_dir=tmp_path / "run"), store=store)
+    assert out["metrics"]["train/episodes"] == 5
+    assert read_checkpoint(Path(out["checkpoint"]))["extra"]["extra_stores"] == [str(more.root)]
+    more.write_episode(7, more.episodes()[0].load(), {"skill": "stack", "split": "seen", "success": True,
+                                                      "seed": 7, "case": "c7"})
+    assert stage.cache_salt() != salt and TrainDiffusionStage(TrainDiffusionStage.Config()).cache_salt() is None
+    from brickcraft.data.store import StoreError
+
+    bad = TrainDiffusionStage(TrainDiffusionStage.Config(policy=TINY, steps=1, extra_stores=[str(tmp_path / "no")]))
+    with pytest.raises(StoreError, match="no episode store"):
+        bad.run(make_context("train", seed=0, run_dir=tmp_path / "run2"), store=store)
+
+
 def test_mismatched_checkpoint_or_overlay_is_refused(tmp_path):
     cfg = expected_policy_config("small", TINY)
     pol = DiffusionPolicy(cfg)
