@@ -183,6 +183,10 @@ class DiffusionPolicyConfig:
             every demonstration ends at the same point), yaw relative as in ``relative``.
         target_head: the target head (:class:`TargetHeadConfig`): with ``look_top``, x/y relative to the target it
             regresses from the top view instead of the view's centre.
+        action_soft_m: per action dimension, the companding scale of the action normalizer in the policy frame
+            (:class:`~brickcraft.skills.diffusion.normalizer.MinMaxNormalizer`: ``s * asinh((a - c) / s)`` before
+            the min-max range; 0 = linear); empty = every dimension linear (every checkpoint before this field).
+        action_soft_centre_m: the companding centres (empty = 0).
         seed: seeds weight init and the default inference noise stream.
     """
 
@@ -196,6 +200,8 @@ class DiffusionPolicyConfig:
     action_dim: int = 5
     proprio_rotation: str = "yaw"
     action_frame: str = "relative"
+    action_soft_m: list[float] = field(default_factory=list)
+    action_soft_centre_m: list[float] = field(default_factory=list)
     seed: int = 0
     encoder: EncoderConfig = field(default_factory=EncoderConfig)
     tau: TauConfig = field(default_factory=TauConfig)
@@ -232,6 +238,12 @@ class DiffusionPolicyConfig:
         if self.action_frame in ("relative", "absolute_pos") and self.action_dim < 4:
             raise ValueError(f"action_frame {self.action_frame!r} needs action_dim >= 4 (xyz, yaw, ...), got "
                              f"{self.action_dim}")
+        for name in ("action_soft_m", "action_soft_centre_m"):
+            v = list(getattr(self, name))
+            if v and len(v) != self.action_dim:
+                raise ValueError(f"{name} needs {self.action_dim} entries (one per action dimension) or none, got {v}")
+        if any(float(v) < 0 for v in self.action_soft_m):
+            raise ValueError(f"action_soft_m must be >= 0 (0 = linear), got {list(self.action_soft_m)}")
         if len(self.encoder.strides) != len(self.encoder.channels):
             raise ValueError(f"encoder.strides {self.encoder.strides} and encoder.channels {self.encoder.channels} "
                              "must have the same length")
@@ -320,8 +332,21 @@ def small_look_target_abs_config(**overrides: Any) -> DiffusionPolicyConfig:
     return small_look_top_config(**overrides)
 
 
+#: ``small_look_target_soft``: the target frame's x/y/z companded 5 mm around the release point (0, 0, -4.5 mm)
+SOFT_TARGET_M = [0.005, 0.005, 0.005, 0.0, 0.0]
+SOFT_TARGET_CENTRE_M = [0.0, 0.0, -0.0045, 0.0, 0.0]
+
+
+def small_look_target_soft_config(**overrides: Any) -> DiffusionPolicyConfig:
+    """``small_look_target_abs`` with the action normalizer companded around the seated pose
+    (:data:`SOFT_TARGET_M`): the last millimetres of x, y and z get about four times the resolution."""
+    overrides.setdefault("action_soft_m", list(SOFT_TARGET_M))
+    overrides.setdefault("action_soft_centre_m", list(SOFT_TARGET_CENTRE_M))
+    return small_look_target_abs_config(**overrides)
+
+
 PRESETS = ("small", "small_zoom", "small_wrist_zoom", "small_look", "small_look_top", "small_look_target",
-           "small_look_target_abs", "resnet18", "gi_dp", "gi_dp_resnet18", "gi_dp_wrist_zoom", "gi_dp_look")
+           "small_look_target_abs", "small_look_target_soft", "resnet18", "gi_dp", "gi_dp_resnet18", "gi_dp_wrist_zoom", "gi_dp_look")
 
 
 def preset_config(name: str, **overrides: Any) -> DiffusionPolicyConfig:
@@ -329,7 +354,8 @@ def preset_config(name: str, **overrides: Any) -> DiffusionPolicyConfig:
     default since issue 15), ``small_wrist_zoom`` (BrickCraft with the wrist zoom), ``small_look`` (BrickCraft with
     the look window, behind the look approach), ``small_look_top`` (the same window as a world-aligned top view),
     ``small_look_target`` (that view with the target head), ``small_look_target_abs`` (the same, absolute positions
-    in a target frame with z), ``resnet18`` (BrickCraft, paper encoder), ``gi_dp`` / ``gi_dp_resnet18`` / ``gi_dp_wrist_zoom`` / ``gi_dp_look`` (the goal-image baseline with
+    in a target frame with z), ``small_look_target_soft`` (that with the action normalizer companded around the seated
+    pose), ``resnet18`` (BrickCraft, paper encoder), ``gi_dp`` / ``gi_dp_resnet18`` / ``gi_dp_wrist_zoom`` / ``gi_dp_look`` (the goal-image baseline with
     either encoder, or with the wrist zoom or the look window)."""
     if name not in PRESETS:
         raise ValueError(f"unknown policy preset {name!r}; expected one of {PRESETS}")
@@ -345,6 +371,8 @@ def preset_config(name: str, **overrides: Any) -> DiffusionPolicyConfig:
         return small_look_top_config(**overrides)
     if name.endswith("_look_target"):
         return small_look_target_config(**overrides)
+    if name == "small_look_target_soft":
+        return small_look_target_soft_config(**overrides)
     if name.endswith("_look_target_abs"):
         return small_look_target_abs_config(**overrides)
     return resnet18_config(**overrides) if name.endswith("resnet18") else small_config(**overrides)

@@ -53,7 +53,8 @@ class DiffusionPolicy(nn.Module):
             if cfg.target_head.enabled:
                 nets["target"] = TargetHead(cfg.target_head)
         self.nets = nn.ModuleDict(nets)
-        self.action_normalizer = MinMaxNormalizer(cfg.action_dim)
+        self.action_normalizer = MinMaxNormalizer(cfg.action_dim, soft=list(cfg.action_soft_m) or None,
+                                                  centre=list(cfg.action_soft_centre_m) or None)
         self.proprio_normalizer = MinMaxNormalizer(cfg.proprio_dim)
         e = cfg.ema
         self.ema = EMA(self.nets, e.inv_gamma, e.power, e.min_decay, e.max_decay, e.update_after_step) \

@@ -141,3 +141,32 @@ def test_ema_power_schedule_and_update():
     d = ema.update(net)  # step 2
     assert d == pytest.approx(ema_decay(2))
     assert torch.allclose(ema.averaged.weight, d * w1 + (1 - d) * (w1 + 1.0))
+
+
+def test_companded_normalizer_round_trips_and_resolves_the_centre_finer():
+    rng = np.random.default_rng(0)
+    data = np.c_[rng.uniform(-0.06, 0.06, 500), rng.uniform(-0.006, 0.08, 500)]
+    lin = MinMaxNormalizer(2).fit(data)
+    soft = MinMaxNormalizer(2, soft=[0.005, 0.005], centre=[0.0, -0.0045]).fit(data)
+    x = torch.tensor(data, dtype=torch.float32)
+    y = soft.normalize(x)
+    assert torch.allclose(y.min(0).values, -torch.ones(2), atol=1e-6) and torch.allclose(y.max(0).values, torch.ones(2), atol=1e-6)
+    assert torch.allclose(soft.unnormalize(y), x, rtol=1e-4, atol=1e-6)
+    # a millimetre at the centre spans more of [-1, 1] than with the whole travel linear
+    mm = torch.tensor([[0.0, -0.0045], [0.001, -0.0035]])
+    gain = (soft.normalize(mm)[1] - soft.normalize(mm)[0]) / (lin.normalize(mm)[1] - lin.normalize(mm)[0])
+    assert float(gain.min()) > 3.0
+    # the companding comes from the config, not the state dict: old checkpoints keep loading
+    assert set(soft.state_dict()) == set(lin.state_dict())
+    with pytest.raises(ValueError, match="2 entries"):
+        MinMaxNormalizer(2, soft=[0.005])
+
+
+def test_soft_preset_builds_and_old_configs_stay_linear():
+    from brickcraft.skills.diffusion.config import DiffusionPolicyConfig, preset_config
+
+    cfg = preset_config("small_look_target_soft")
+    assert cfg.action_soft_m == [0.005, 0.005, 0.005, 0.0, 0.0] and cfg.action_frame == "absolute_pos"
+    assert preset_config("small_look_target_abs").action_soft_m == []
+    with pytest.raises(ValueError, match="action_soft_m needs 5 entries"):
+        DiffusionPolicyConfig(action_soft_m=[0.1]).validate()
