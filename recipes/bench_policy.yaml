@@ -2,10 +2,12 @@
 #   brickcraft run recipes/bench_policy.yaml
 #   brickcraft run recipes/bench_policy.yaml checkpoint=outputs/full/train_gi_dp/policy.pt
 # One torch thread; samples=1 (one denoised chunk) and samples=4 (the closed-loop default: 4 chunks in one
-# batched call, per-step median) measured interleaved. metrics.json: policy/infer_ms_median/samples_<k>.
+# batched call, per-step median) measured interleaved; denoise_steps=[0,5] also times 5 DDIM steps.
+# metrics.json: policy/infer_ms_median/samples_<k> (and .../samples_<k>/steps_<n> for each nonzero entry).
 name: bench_policy
 seed: 0
 checkpoint: brickcraft/skills/weights/policy_small_look_abs2.pt   # the policy=diffusion default
+denoise_steps: [0]     # DDIM steps per chunk, each timed with every samples count (0 = the checkpoint's, 10)
 
 pipeline:
-  latency: {stage: bench.policy, config: {checkpoint: "${checkpoint}", samples: [1, 4], iters: 30, threads: 1}}
+  latency: {stage: bench.policy, config: {checkpoint: "${checkpoint}", samples: [1, 4], denoise_steps: "${denoise_steps}", iters: 30, threads: 1}}

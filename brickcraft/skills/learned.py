@@ -67,14 +67,19 @@ class SamplerConfig:
         noise_scale_xy: the same for the x/y offsets (colder: less x/y drift towards a neighbouring brick).
         execute_steps: actions executed per predicted chunk before predicting again (0 = the checkpoint's
             ``action_horizon``, 8); fewer means more frequent re-planning from fresh force and images.
+        denoise_steps: DDIM steps per chunk (0 = the checkpoint's ``scheduler.num_inference_steps``, 10); fewer is
+            faster (the U-Net runs once per step and sample).
     """
 
     samples: int = 4
     noise_scale: float = 1.0
     noise_scale_xy: float = 0.3
     execute_steps: int = 0
+    denoise_steps: int = 0
 
     def __post_init__(self) -> None:
+        if self.denoise_steps < 0:
+            raise ValueError(f"sampler: denoise_steps must be >= 0 (0 = the checkpoint's), got {self.denoise_steps}")
         if self.samples < 1 or self.execute_steps < 0 or self.noise_scale < 0 or self.noise_scale_xy < 0:
             raise ValueError(f"sampler: samples must be >= 1, execute_steps and noise scales >= 0, got "
                              f"samples={self.samples} execute_steps={self.execute_steps} "
@@ -267,6 +272,8 @@ class LearnedPolicy(ControlledPolicy):
             raise ValueError(f"learned policy: sampler.execute_steps={execute} must be in "
                              f"[0, {pc.action_horizon}] (the checkpoint's action_horizon; 0 = all of it)")
         self.action_horizon: int = int(execute or pc.action_horizon)
+        if self.cfg.sampler.denoise_steps:
+            policy.set_inference_steps(int(self.cfg.sampler.denoise_steps))
         from brickcraft.skills.diffusion import ObservationHistory
 
         self.history = ObservationHistory(pc.obs_horizon)

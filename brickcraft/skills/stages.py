@@ -152,6 +152,7 @@ class BenchPolicyStage(Stage):
     class Config:
         checkpoint: str = "brickcraft/skills/weights/policy_small_look_abs2.pt"
         samples: list = _dc.field(default_factory=lambda: [1, 4])
+        denoise_steps: list = _dc.field(default_factory=lambda: [0])
         iters: int = 30
         threads: int = 1
 
@@ -162,18 +163,21 @@ class BenchPolicyStage(Stage):
         path = resolve_repo_path(c.checkpoint)
         if not path.is_file():
             raise FileNotFoundError(f"bench.policy: no checkpoint at {c.checkpoint!r} (looked at {path})")
-        rows = bench_checkpoint_inference(str(path), list(c.samples), c.iters, c.threads, int(getattr(ctx, "seed", 0)))
+        rows = bench_checkpoint_inference(str(path), list(c.samples), c.iters, c.threads, int(getattr(ctx, "seed", 0)),
+                                          list(c.denoise_steps))
         m = {}
-        for r in rows:
-            m[f"policy/infer_ms_median/samples_{r['samples']}"] = round(r["infer_ms_median"], 2)
-            m[f"policy/infer_cpu_ms_median/samples_{r['samples']}"] = round(r["infer_cpu_ms_median"], 2)
+        for r, n in zip(rows, [n for n in c.denoise_steps for _ in c.samples]):
+            key = f"samples_{r['samples']}" + (f"/steps_{r['denoise_steps']}" if n else "")
+            m[f"policy/infer_ms_median/{key}"] = round(r["infer_ms_median"], 2)
+            m[f"policy/infer_cpu_ms_median/{key}"] = round(r["infer_cpu_ms_median"], 2)
         if hasattr(ctx, "add_metrics"):
             ctx.add_metrics(m)
         log = getattr(ctx, "log", None)
         for r in rows:
             if log is not None:
-                log.info("%s samples=%d: %.1f ms/chunk median (p90 %.1f, CPU %.1f), %d thread(s)", path.name,
-                         r["samples"], r["infer_ms_median"], r["infer_ms_p90"], r["infer_cpu_ms_median"], r["threads"])
+                log.info("%s samples=%d, %d DDIM steps: %.1f ms/chunk median (p90 %.1f, CPU %.1f), %d thread(s)",
+                         path.name, r["samples"], r["denoise_steps"], r["infer_ms_median"], r["infer_ms_p90"],
+                         r["infer_cpu_ms_median"], r["threads"])
         return {"results": rows}
 
 

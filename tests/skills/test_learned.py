@@ -394,3 +394,18 @@ def test_sampling_temperature_reaches_the_sampler_per_action_dimension(monkeypat
     assert seen[-1] == (1, [0.0] * 5)  # one cold sample still goes through the scaled sampler
 
 
+
+
+def test_denoise_steps_change_the_sampling_schedule_only():
+    from brickcraft.skills.learned import SamplerConfig
+
+    pol = DiffusionPolicy(expected_policy_config("small", TINY))
+    assert pol.scheduler.num_inference_steps == 10
+    LearnedPolicy(pol, LearnedConfig(sampler={"denoise_steps": 4}))
+    assert pol.scheduler.num_inference_steps == 4 and len(pol.scheduler.timesteps()) == 4
+    pol.set_inference_steps(0)
+    assert pol.scheduler.num_inference_steps == 10
+    with pytest.raises(ValueError, match="denoise_steps must be >= 0"):
+        SamplerConfig(denoise_steps=-1)
+    with pytest.raises(ValueError, match="inference steps must be in"):
+        pol.set_inference_steps(10_000)

@@ -117,8 +117,10 @@ def bench_config(name: str, batch_size: int | None = None, train_iters: int = 5,
 
 
 def bench_checkpoint_inference(path: str, samples: list[int] | tuple[int, ...] = (1, 4), iters: int = 30,
-                               threads: int = 1, seed: int = 0) -> list[dict[str, Any]]:
-    """Inference ms per action chunk of a trained checkpoint, for each ``samples`` count, measured interleaved.
+                               threads: int = 1, seed: int = 0,
+                               denoise_steps: list[int] | tuple[int, ...] = (0,)) -> list[dict[str, Any]]:
+    """Inference ms per action chunk of a trained checkpoint, for each ``samples`` count and each DDIM step count
+    (``denoise_steps``; 0 = the checkpoint's), measured interleaved.
 
     ``samples = k`` encodes the observation once and denoises ``k`` chunks as one batch, then takes their per-step
     median (what ``LearnedPolicy`` does). Rounds alternate between the counts so that machine noise hits them alike; wall-clock and
@@ -135,22 +137,26 @@ def bench_checkpoint_inference(path: str, samples: list[int] | tuple[int, ...] =
     one["proprio"][:, :3] = 0.0
     if not cfg.use_tau:
         one.pop("tau")
-    wall: dict[int, list[float]] = {k: [] for k in samples}
-    cpu: dict[int, list[float]] = {k: [] for k in samples}
+    runs = [(k, int(n)) for n in denoise_steps for k in samples]
+    wall: dict[tuple, list[float]] = {r: [] for r in runs}
+    cpu: dict[tuple, list[float]] = {r: [] for r in runs}
     for i in range(iters + 2):
-        for k in samples:
+        for k, n in runs:
+            policy.set_inference_steps(n)
             t0, c0 = time.perf_counter(), time.process_time()
             if k == 1:
                 policy.predict_action(one)
             else:
                 np.median(policy.predict_action_samples(one, k), axis=0)
             if i >= 2:  # warm-up rounds
-                wall[k].append((time.perf_counter() - t0) * 1000)
-                cpu[k].append((time.process_time() - c0) * 1000)
-    return [{"samples": k, "infer_ms_median": statistics.median(wall[k]),
-             "infer_ms_p90": sorted(wall[k])[int(0.9 * (len(wall[k]) - 1))],
-             "infer_cpu_ms_median": statistics.median(cpu[k]), "iters": iters, "threads": torch.get_num_threads(),
-             "image_px": cfg.encoder.resize, "variant": cfg.variant} for k in samples]
+                wall[(k, n)].append((time.perf_counter() - t0) * 1000)
+                cpu[(k, n)].append((time.process_time() - c0) * 1000)
+    default = int(cfg.scheduler.num_inference_steps)
+    return [{"samples": k, "denoise_steps": n or default, "infer_ms_median": statistics.median(wall[(k, n)]),
+             "infer_ms_p90": sorted(wall[(k, n)])[int(0.9 * (len(wall[(k, n)]) - 1))],
+             "infer_cpu_ms_median": statistics.median(cpu[(k, n)]), "iters": iters,
+             "threads": torch.get_num_threads(), "image_px": cfg.encoder.resize, "variant": cfg.variant}
+            for k, n in runs]
 
 
 def _write_json(path: str, data: Any) -> None:

@@ -65,6 +65,15 @@ class DiffusionPolicy(nn.Module):
         self.checkpoint_extra: dict[str, Any] = {}
         self._noise = torch.Generator().manual_seed(cfg.seed)
 
+    def set_inference_steps(self, steps: int = 0) -> None:
+        """Sample with ``steps`` DDIM steps from now on (0: the config's ``scheduler.num_inference_steps``); the
+        trained network is the same, only the sampling schedule is coarser or finer."""
+        s = self.config.scheduler
+        n = int(steps) or int(s.num_inference_steps)
+        if not 1 <= n <= s.num_train_steps:
+            raise ValueError(f"inference steps must be in [1, {s.num_train_steps}] (or 0 = the config's), got {steps}")
+        self.scheduler = DDIMScheduler(s.num_train_steps, n, s.clip_sample, s.eta)
+
     # ----------------------------------------------------------------------------------------------- frames
     @staticmethod
     def _base_pose(proprio_raw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
