@@ -47,7 +47,7 @@ def look_head_samples(store: str | Path) -> tuple[np.ndarray, np.ndarray, np.nda
     views, labels, conds = [], [], []
     for r in refs:
         a = r.load(("zoom_rgb", "proprio", "action"))
-        view, centre = episode_top_view(r.info, a["zoom_rgb"][0], a["proprio"][0])
+        view, centre = episode_top_view(r.info, a["zoom_rgb"][0], r.look_pose(a))
         label, cond = episode_reference_label(r.info, release_xy_m(a["action"]) - centre)
         views.append(view)
         labels.append(label)

@@ -177,8 +177,10 @@ class RecordingPolicy:
         label = getattr(self.policy, "label", None)
         extra = None
         if self.zoom and self.zoom_source == "look":  # kept by the look approach at its hand-over
+            # the pose the window was taken at: a takeover's first recorded cycle is elsewhere (data.takeover)
             extra = {"zoom_rgb": self.policy.look_rgb,
-                     "look_xy_m": np.asarray(self.policy.look_xy_m, dtype=np.float32)}
+                     "look_xy_m": np.asarray(self.policy.look_xy_m, dtype=np.float32),
+                     "look_pose": np.asarray(self.policy.look_pose, dtype=np.float32)}
         elif self.zoom and self.zoom_source == "wrist":
             extra = {"zoom_rgb": wrist_zoom(obs.frames["wrist_hi"].rgb, obs.frames["wrist"].rgb.shape[0])}
         elif self.zoom:

@@ -51,6 +51,9 @@ STEP_FIELDS: dict[str, tuple[str, tuple, str, str]] = {
                  "around the reference (skills.zoom; the recording's `zoom` setting)"),
     "look_xy_m": ("float32", (2,), "m", "optional (`zoom_source: look`): the end effector's observed x/y at the "
                   "look pose, where `zoom_rgb` (the hand camera's centre window) was taken; the same every step"),
+    "look_pose": ("float32", (7,), "m, quat xyzw", "optional (`zoom_source: look`): the end effector's position and "
+                  "quaternion at the look pose (the top view is made from it; a takeover demonstration's first "
+                  "cycle is elsewhere); the same every step"),
     "proprio": ("float32", (11,), "m, quat xyzw, m, N",
                 "ee_pos_m(3), ee_quat_xyzw(4), gripper_opening_m(1), wrist_force_n(3)"),
     "action": ("float32", (5,), "m, rad, 0..1", "commanded grasp point xyz (world), yaw, gripper (1 = closed)"),
@@ -117,6 +120,32 @@ class EpisodeRef:
     @property
     def path(self) -> Path:
         return self.store.episode_path(self.episode)
+
+    def fields(self) -> list[str]:
+        """The per-episode array names the episode's npz holds (its zip directory only; no array is read)."""
+        with np.load(self.path) as data:
+            return list(data.files)
+
+    def look_pose(self, arrays: dict[str, np.ndarray] | None = None) -> np.ndarray:
+        """float[7]: the end effector's position (m) and quaternion (xyzw) at the look pose, where the kept
+        window was taken: the recorded ``look_pose`` when the episode has one, else the first recorded proprio
+        (a plain look demonstration's first cycle is the look pose).
+
+        Raises:
+            StoreError: a takeover episode (``takeover_cycles`` > 0, :mod:`brickcraft.data.takeover`) without
+                ``look_pose``: its first cycle is where the network left the brick, so the look's geometry is lost.
+        """
+        a = arrays if arrays is not None and "look_pose" in arrays else None
+        if a is None and "look_pose" in self.fields():
+            a = self.load(("look_pose",))
+        if a is not None:
+            return np.asarray(a["look_pose"][0], dtype=np.float64)
+        if int(self.info.get("takeover_cycles") or 0) > 0:
+            raise StoreError(f"episode {self.episode} ({self.info.get('case')}): a takeover demonstration without "
+                             "look_pose (recorded before it was kept); its look's top view cannot be made: record it "
+                             "again")
+        p = arrays["proprio"] if arrays is not None and "proprio" in arrays else self.load(("proprio",))["proprio"]
+        return np.asarray(p[0][:7], dtype=np.float64)
 
     def load(self, keys: Iterable[str] | None = None, layers: Iterable[str] = ()) -> dict[str, np.ndarray]:
         """Arrays of this episode (all, or ``keys``), plus every array of the named derived ``layers``."""
@@ -494,7 +523,7 @@ class EpisodeStore:
                        + (("look_xy_m",) if look_frame else ()))
             top = None  # the look's top view and its centre, made once for the check and the frame
             if max_ref_offset_m:
-                top = episode_top_view(r.info, a["zoom_rgb"][0], a["proprio"][0])
+                top = episode_top_view(r.info, a["zoom_rgb"][0], r.look_pose(a))
                 ref_xy, _ = episode_reference_label(r.info, release_xy_m(a["action"]) - top[1])
                 off = float(np.abs(ref_xy).max())
                 if off > max_ref_offset_m:
@@ -506,7 +535,7 @@ class EpisodeStore:
             z0 = 0.0
             if look_frame in ("top", "target", "target_xyz"):
                 if top is None:
-                    top = episode_top_view(r.info, a["zoom_rgb"][0], a["proprio"][0])
+                    top = episode_top_view(r.info, a["zoom_rgb"][0], r.look_pose(a))
                 view, centre = top
                 a["zoom_rgb"] = np.repeat(view[None], len(a["zoom_rgb"]), axis=0)
                 if look_frame.startswith("target"):
@@ -593,7 +622,8 @@ def episode_target_top_z_m(info: dict) -> float:
 
 def episode_top_view(info: dict, window: np.ndarray, proprio0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The top view of a look demonstration's kept ``window`` (:func:`brickcraft.skills.look.top_view`), from the
-    first recorded proprio (the look pose) and the reference's designed top in the episode's design file."""
+    end effector's pose where it was taken (``proprio0``: float[>=7], position and quaternion first;
+    :meth:`EpisodeRef.look_pose`) and the reference's designed top in the episode's design file."""
     from brickcraft.sim.geometry import PLATE_ORIGIN_M
     from brickcraft.sim.interface import Calibration
     from brickcraft.skills.look import top_view

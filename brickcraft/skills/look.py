@@ -148,6 +148,8 @@ class LookApproachPolicy(CoarseApproachPolicy):
         super().__init__(inner, config or LookApproachConfig())
         self.look_rgb: np.ndarray | None = None
         self.look_xy_m: np.ndarray | None = None
+        #: float[7] the end effector's position (m) and quaternion (xyzw) where the window was taken
+        self.look_pose: np.ndarray | None = None
         self.top_rgb: np.ndarray | None = None
         self.top_xy_m: np.ndarray | None = None
 
@@ -157,7 +159,7 @@ class LookApproachPolicy(CoarseApproachPolicy):
 
     def reset(self, ctx: StepContext, obs: Observation, privileged: Any = None) -> None:
         """Estimate the reference from this frame and plan the carry to the look pose above it."""
-        self.look_rgb = self.look_xy_m = self.top_rgb = self.top_xy_m = None
+        self.look_rgb = self.look_xy_m = self.top_rgb = self.top_xy_m = self.look_pose = None
         super().reset(ctx, obs, privileged)
 
     def _hand_over_pose(self, ctx: StepContext, yaw_rad: float) -> np.ndarray:
@@ -175,6 +177,8 @@ class LookApproachPolicy(CoarseApproachPolicy):
             base = int(obs.frames["wrist"].rgb.shape[0]) if "wrist" in obs.frames else 96
             self.look_rgb = look_window(f.rgb, base)
             self.look_xy_m = np.asarray(obs.proprio.ee_pos_m, dtype=float)[:2].copy()
+            self.look_pose = np.r_[np.asarray(obs.proprio.ee_pos_m, dtype=float),
+                                   np.asarray(obs.proprio.ee_quat, dtype=float)]
             calib = self._ctx.calibration
             plane_z = designed_body_top_z_m(self._ctx.step.ref, float(calib.plate_origin_m[2]))
             self.top_rgb, self.top_xy_m = top_view(self.look_rgb, obs.proprio.ee_pos_m, obs.proprio.ee_quat, calib,

@@ -104,3 +104,20 @@ def test_a_takeover_demonstration_records_only_the_expert_from_the_network_state
     moved = np.linalg.norm(ep["ee_pos_m"][0][:2] - ep["look_xy_m"][0])
     assert (moved > 1e-3) == (e["takeover_cycles"] > 0)
     assert ep["zoom_rgb"].shape[1:] == (96, 96, 3)
+    # so the look's pose is recorded, and the top view and the head's label are made from it
+    assert np.allclose(ep["look_pose"][0][:2], ep["look_xy_m"][0], atol=1e-6) and ep["look_pose"].shape[1:] == (7,)
+    store = EpisodeStore(tmp_path / "ds")
+    ds = store.as_training_dataset(workspace="raw", zoom=True, look_frame="target_xyz", max_ref_offset_m=0.048)
+    assert len(ds) == 1 and not ds.dropped and np.abs(ds.episodes[0]["ref_xy_m"]).max() < 0.048
+
+
+def test_a_takeover_episode_without_its_look_pose_is_refused_not_guessed(tmp_path, monkeypatch):
+    from brickcraft.data.store import EpisodeRef, StoreError
+
+    ref = EpisodeRef(store=None, info={"episode": 3, "case": "c", "takeover_cycles": 5})
+    monkeypatch.setattr(EpisodeRef, "fields", lambda self: ["proprio", "zoom_rgb"])
+    with pytest.raises(StoreError, match="episode 3 .*takeover demonstration without look_pose"):
+        ref.look_pose({"proprio": np.zeros((2, 11))})
+    plain = EpisodeRef(store=None, info={"episode": 4, "case": "c"})
+    p = np.arange(22, dtype=float).reshape(2, 11)
+    assert np.array_equal(plain.look_pose({"proprio": p}), p[0][:7])  # a plain look demo starts at the look
