@@ -46,7 +46,7 @@ def look_head_samples(store: str | Path) -> tuple[np.ndarray, np.ndarray, np.nda
         raise StoreError(f"{store}: no successful look episodes (record them with collect.start=look)")
     views, labels, conds = [], [], []
     for r in refs:
-        a = r.load(("zoom_rgb", "proprio", "action"))
+        a = r.load(("zoom_rgb", "proprio", "action"), optional=("look_pose",))
         view, centre = episode_top_view(r.info, a["zoom_rgb"][0], r.look_pose(a))
         label, cond = episode_reference_label(r.info, release_xy_m(a["action"]) - centre)
         views.append(view)

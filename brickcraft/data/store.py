@@ -121,39 +121,38 @@ class EpisodeRef:
     def path(self) -> Path:
         return self.store.episode_path(self.episode)
 
-    def fields(self) -> list[str]:
-        """The per-episode array names the episode's npz holds (its zip directory only; no array is read)."""
-        with np.load(self.path) as data:
-            return list(data.files)
-
     def look_pose(self, arrays: dict[str, np.ndarray] | None = None) -> np.ndarray:
         """float[7]: the end effector's position (m) and quaternion (xyzw) at the look pose, where the kept
         window was taken: the recorded ``look_pose`` when the episode has one, else the first recorded proprio
         (a plain look demonstration's first cycle is the look pose).
 
+        Args:
+            arrays: this episode's arrays, loaded with ``proprio`` and ``optional=("look_pose",)`` (read here when
+                None).
+
         Raises:
             StoreError: a takeover episode (``takeover_cycles`` > 0, :mod:`brickcraft.data.takeover`) without
                 ``look_pose``: its first cycle is where the network left the brick, so the look's geometry is lost.
         """
-        a = arrays if arrays is not None and "look_pose" in arrays else None
-        if a is None and "look_pose" in self.fields():
-            a = self.load(("look_pose",))
-        if a is not None:
+        a = arrays if arrays is not None else self.load(("proprio",), optional=("look_pose",))
+        if "look_pose" in a:
             return np.asarray(a["look_pose"][0], dtype=np.float64)
         if int(self.info.get("takeover_cycles") or 0) > 0:
             raise StoreError(f"episode {self.episode} ({self.info.get('case')}): a takeover demonstration without "
                              "look_pose (recorded before it was kept); its look's top view cannot be made: record it "
                              "again")
-        p = arrays["proprio"] if arrays is not None and "proprio" in arrays else self.load(("proprio",))["proprio"]
-        return np.asarray(p[0][:7], dtype=np.float64)
+        return np.asarray(a["proprio"][0][:7], dtype=np.float64)
 
-    def load(self, keys: Iterable[str] | None = None, layers: Iterable[str] = ()) -> dict[str, np.ndarray]:
-        """Arrays of this episode (all, or ``keys``), plus every array of the named derived ``layers``."""
+    def load(self, keys: Iterable[str] | None = None, layers: Iterable[str] = (),
+             optional: Iterable[str] = ()) -> dict[str, np.ndarray]:
+        """Arrays of this episode (all, or ``keys`` plus those of ``optional`` it holds), plus every array of the
+        named derived ``layers``."""
         want = None if keys is None else set(keys)
+        extra = set(optional)
         out: dict[str, np.ndarray] = {}
         with np.load(self.path) as data:
             for k in data.files:
-                if want is None or k in want:
+                if want is None or k in want or k in extra:
                     out[k] = data[k]
         if want is not None and want - set(out):
             raise StoreError(f"episode {self.episode}: no field(s) {sorted(want - set(out))} in {self.path.name}")
@@ -520,7 +519,7 @@ class EpisodeStore:
         for r in refs:
             a = r.load(("ws_rgb", "wrist_rgb", "proprio", "action", "tau") + (("zoom_rgb",) if zoom or look_frame
                                                                                else ())
-                       + (("look_xy_m",) if look_frame else ()))
+                       + (("look_xy_m",) if look_frame else ()), optional=("look_pose",) if look_frame else ())
             top = None  # the look's top view and its centre, made once for the check and the frame
             if max_ref_offset_m:
                 top = episode_top_view(r.info, a["zoom_rgb"][0], r.look_pose(a))
@@ -549,6 +548,7 @@ class EpisodeStore:
                 raise StoreError(f"as_training_dataset: look_frame must be '', 'window', 'top', 'target' or "
                                  f"'target_xyz', got {look_frame!r}")
             if look_frame:
+                a.pop("look_pose", None)  # read for the top view only
                 frame = LookFrame(a.pop("look_xy_m")[0], z0)
                 a["proprio"] = frame.proprio_in(a["proprio"]).astype(np.float32)
                 a["action"] = frame.action_in(a["action"]).astype(np.float32)

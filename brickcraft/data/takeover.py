@@ -51,6 +51,7 @@ class TakeoverPolicy:
         self._priv: Any = None
         self._switched = False
         self._lost = False
+        self._seated_z: float | None = None
 
     @property
     def views(self) -> tuple[str, ...]:
@@ -90,6 +91,7 @@ class TakeoverPolicy:
         self.learned_cycles = 0
         self.learned_phase = ""
         self.offset_mm = None
+        self._seated_z = None
         self.learned.reset(ctx, obs)
         if self.cycles == 0:
             self._switch(obs)
@@ -111,10 +113,11 @@ class TakeoverPolicy:
         held = self._priv.held_brick()
         if held is None:
             return True
-        tgt = target_brick(self._ctx.step, self._priv)
-        seated_z = float(brick_pose_m(tgt, self._priv.offset)[0][2])
+        if self._seated_z is None:  # the reference stays put while the learned part drives: once per step
+            tgt = target_brick(self._ctx.step, self._priv)
+            self._seated_z = float(brick_pose_m(tgt, self._priv.offset)[0][2])
         z = float(self._priv.brick_pose(held)[0][2])
-        return z - seated_z < STUD_HEIGHT_M + self.touch_m
+        return z - self._seated_z < STUD_HEIGHT_M + self.touch_m
 
     def act(self, obs: Observation) -> Action:
         if not self._switched:

@@ -115,7 +115,6 @@ def test_a_takeover_episode_without_its_look_pose_is_refused_not_guessed(tmp_pat
     from brickcraft.data.store import EpisodeRef, StoreError
 
     ref = EpisodeRef(store=None, info={"episode": 3, "case": "c", "takeover_cycles": 5})
-    monkeypatch.setattr(EpisodeRef, "fields", lambda self: ["proprio", "zoom_rgb"])
     with pytest.raises(StoreError, match="episode 3 .*takeover demonstration without look_pose"):
         ref.look_pose({"proprio": np.zeros((2, 11))})
     plain = EpisodeRef(store=None, info={"episode": 4, "case": "c"})
