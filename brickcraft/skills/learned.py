@@ -69,6 +69,8 @@ class SamplerConfig:
             ``action_horizon``, 8); fewer means more frequent re-planning from fresh force and images.
         denoise_steps: DDIM steps per chunk (0 = the checkpoint's ``scheduler.num_inference_steps``, 10); fewer is
             faster (the U-Net runs once per step and sample).
+        trace: run the U-Net as a frozen TorchScript trace with oneDNN (``DiffusionPolicy.freeze_for_inference``):
+            the same chunks up to float rounding, about a third faster on one core; false = the eager module.
     """
 
     samples: int = 4
@@ -76,6 +78,7 @@ class SamplerConfig:
     noise_scale_xy: float = 0.3
     execute_steps: int = 0
     denoise_steps: int = 0
+    trace: bool = True
 
     def __post_init__(self) -> None:
         if self.denoise_steps < 0:
@@ -274,6 +277,9 @@ class LearnedPolicy(ControlledPolicy):
         self.action_horizon: int = int(execute or pc.action_horizon)
         if self.cfg.sampler.denoise_steps:
             policy.set_inference_steps(int(self.cfg.sampler.denoise_steps))
+        freeze = getattr(policy, "freeze_for_inference", None)  # stand-ins without a U-Net have none
+        if freeze is not None:
+            freeze(bool(self.cfg.sampler.trace))
         from brickcraft.skills.diffusion import ObservationHistory
 
         self.history = ObservationHistory(pc.obs_horizon)

@@ -153,6 +153,7 @@ class BenchPolicyStage(Stage):
         checkpoint: str = "brickcraft/skills/weights/policy_small_look_abs2.pt"
         samples: list = _dc.field(default_factory=lambda: [1, 4])
         denoise_steps: list = _dc.field(default_factory=lambda: [0])
+        trace: list = _dc.field(default_factory=lambda: [True])  # the U-Net modes timed: trace (default) / eager
         iters: int = 30
         threads: int = 1
 
@@ -163,11 +164,15 @@ class BenchPolicyStage(Stage):
         path = resolve_repo_path(c.checkpoint)
         if not path.is_file():
             raise FileNotFoundError(f"bench.policy: no checkpoint at {c.checkpoint!r} (looked at {path})")
+        bad = [t for t in c.trace if not isinstance(t, bool)]
+        if bad or not c.trace:
+            raise ValueError(f"bench.policy: trace must be a non-empty list of true/false, got {list(c.trace)}")
         rows = bench_checkpoint_inference(str(path), list(c.samples), c.iters, c.threads, int(getattr(ctx, "seed", 0)),
-                                          list(c.denoise_steps))
+                                          list(c.denoise_steps), [bool(t) for t in c.trace])
         m = {}
-        for r, n in zip(rows, [n for n in c.denoise_steps for _ in c.samples]):
-            key = f"samples_{r['samples']}" + (f"/steps_{r['denoise_steps']}" if n else "")
+        for r, n in zip(rows, [n for _ in c.trace for n in c.denoise_steps for _ in c.samples]):
+            key = (f"samples_{r['samples']}" + (f"/steps_{r['denoise_steps']}" if n else "")
+                   + ("" if r["trace"] else "/eager"))
             m[f"policy/infer_ms_median/{key}"] = round(r["infer_ms_median"], 2)
             m[f"policy/infer_cpu_ms_median/{key}"] = round(r["infer_cpu_ms_median"], 2)
         if hasattr(ctx, "add_metrics"):
@@ -175,8 +180,9 @@ class BenchPolicyStage(Stage):
         log = getattr(ctx, "log", None)
         for r in rows:
             if log is not None:
-                log.info("%s samples=%d, %d DDIM steps: %.1f ms/chunk median (p90 %.1f, CPU %.1f), %d thread(s)",
-                         path.name, r["samples"], r["denoise_steps"], r["infer_ms_median"], r["infer_ms_p90"],
+                log.info("%s samples=%d, %d DDIM steps, %s U-Net: %.1f ms/chunk median (p90 %.1f, CPU %.1f), "
+                         "%d thread(s)", path.name, r["samples"], r["denoise_steps"],
+                         "traced" if r["trace"] else "eager", r["infer_ms_median"], r["infer_ms_p90"],
                          r["infer_cpu_ms_median"], r["threads"])
         return {"results": rows}
 

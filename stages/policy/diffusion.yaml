@@ -47,6 +47,7 @@ sampler:              # how each action chunk is drawn (not a controller rule)
   noise_scale_xy: 0.3 # the same for the x/y offsets (colder: less x/y drift; docs/learned.md)
   execute_steps: 0    # actions run per predicted chunk (0 = the checkpoint's action_horizon)
   denoise_steps: 0    # DDIM steps per chunk (0 = the checkpoint's, 10); fewer is faster
+  trace: true         # the U-Net as a frozen TorchScript trace (same chunks to ~1e-6, faster); false = eager
 signals:              # what the rules read from the observation, shared by all of them
   open_below: 0.5     # gripper command below this = open (the release)
   contact_n: 3.0      # wrist force z that counts as touching

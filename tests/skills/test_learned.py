@@ -409,3 +409,11 @@ def test_denoise_steps_change_the_sampling_schedule_only():
         SamplerConfig(denoise_steps=-1)
     with pytest.raises(ValueError, match="inference steps must be in"):
         pol.set_inference_steps(10_000)
+
+
+def test_the_sampler_runs_the_frozen_unet_unless_told_otherwise():
+    pol = DiffusionPolicy(expected_policy_config("small", TINY))
+    LearnedPolicy(pol, LearnedConfig(sampler={"trace": False}))
+    assert pol._frozen_unets is None
+    LearnedPolicy(pol, LearnedConfig())
+    assert pol._frozen_unets == {}

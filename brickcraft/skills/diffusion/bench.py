@@ -118,9 +118,12 @@ def bench_config(name: str, batch_size: int | None = None, train_iters: int = 5,
 
 def bench_checkpoint_inference(path: str, samples: list[int] | tuple[int, ...] = (1, 4), iters: int = 30,
                                threads: int = 1, seed: int = 0,
-                               denoise_steps: list[int] | tuple[int, ...] = (0,)) -> list[dict[str, Any]]:
-    """Inference ms per action chunk of a trained checkpoint, for each ``samples`` count and each DDIM step count
-    (``denoise_steps``; 0 = the checkpoint's), measured interleaved.
+                               denoise_steps: list[int] | tuple[int, ...] = (0,),
+                               trace: list[bool] | tuple[bool, ...] = (True,)) -> list[dict[str, Any]]:
+    """Inference ms per action chunk of a trained checkpoint, for each ``samples`` count, each DDIM step count
+    (``denoise_steps``; 0 = the checkpoint's) and each U-Net mode (``trace``: True = the frozen TorchScript trace
+    the closed loop runs by default, ``DiffusionPolicy.freeze_for_inference``; False = the eager module), measured
+    interleaved.
 
     ``samples = k`` encodes the observation once and denoises ``k`` chunks as one batch, then takes their per-step
     median (what ``LearnedPolicy`` does). Rounds alternate between the counts so that machine noise hits them alike; wall-clock and
@@ -130,18 +133,22 @@ def bench_checkpoint_inference(path: str, samples: list[int] | tuple[int, ...] =
 
     if threads > 0:
         torch.set_num_threads(threads)
-    policy = load_checkpoint(path)
-    cfg = policy.config
+    policies = {}  # one loaded copy per U-Net mode, so that each keeps its traces
+    for tr in dict.fromkeys(bool(t) for t in trace):
+        policies[tr] = load_checkpoint(path)
+        policies[tr].freeze_for_inference(tr)
+    cfg = next(iter(policies.values())).config
     rng = np.random.default_rng(seed)
     one = {k: v[0] for k, v in _random_batch(cfg, 1, rng).items() if k != "action"}
     one["proprio"][:, :3] = 0.0
     if not cfg.use_tau:
         one.pop("tau")
-    runs = [(k, int(n)) for n in denoise_steps for k in samples]
+    runs = [(k, int(n), bool(tr)) for tr in trace for n in denoise_steps for k in samples]
     wall: dict[tuple, list[float]] = {r: [] for r in runs}
     cpu: dict[tuple, list[float]] = {r: [] for r in runs}
-    for i in range(iters + 2):
-        for k, n in runs:
+    for i in range(iters + 2):  # the first rounds also make the traces (one per batch size)
+        for k, n, tr in runs:
+            policy = policies[tr]
             policy.set_inference_steps(n)
             t0, c0 = time.perf_counter(), time.process_time()
             if k == 1:
@@ -149,14 +156,17 @@ def bench_checkpoint_inference(path: str, samples: list[int] | tuple[int, ...] =
             else:
                 np.median(policy.predict_action_samples(one, k), axis=0)
             if i >= 2:  # warm-up rounds
-                wall[(k, n)].append((time.perf_counter() - t0) * 1000)
-                cpu[(k, n)].append((time.process_time() - c0) * 1000)
+                wall[(k, n, tr)].append((time.perf_counter() - t0) * 1000)
+                cpu[(k, n, tr)].append((time.process_time() - c0) * 1000)
     default = int(cfg.scheduler.num_inference_steps)
-    return [{"samples": k, "denoise_steps": n or default, "infer_ms_median": statistics.median(wall[(k, n)]),
-             "infer_ms_p90": sorted(wall[(k, n)])[int(0.9 * (len(wall[(k, n)]) - 1))],
-             "infer_cpu_ms_median": statistics.median(cpu[(k, n)]), "iters": iters,
-             "threads": torch.get_num_threads(), "image_px": cfg.encoder.resize, "variant": cfg.variant}
-            for k, n in runs]
+    rows = []
+    for k, n, tr in runs:
+        w = wall[(k, n, tr)]
+        rows.append({"samples": k, "denoise_steps": n or default, "trace": tr, "infer_ms_median": statistics.median(w),
+                     "infer_ms_p90": sorted(w)[int(0.9 * (len(w) - 1))],
+                     "infer_cpu_ms_median": statistics.median(cpu[(k, n, tr)]), "iters": iters,
+                     "threads": torch.get_num_threads(), "image_px": cfg.encoder.resize, "variant": cfg.variant})
+    return rows
 
 
 def _write_json(path: str, data: Any) -> None:

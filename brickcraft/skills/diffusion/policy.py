@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
@@ -64,6 +65,53 @@ class DiffusionPolicy(nn.Module):
         self.data_signature = ""
         self.checkpoint_extra: dict[str, Any] = {}
         self._noise = torch.Generator().manual_seed(cfg.seed)
+        #: frozen TorchScript traces of the inference U-Net per batch size (None: eager; see freeze_for_inference)
+        self._frozen_unets: dict[int, torch.jit.ScriptModule] | None = None
+
+    def freeze_for_inference(self, enabled: bool = True) -> None:
+        """Sample through a frozen TorchScript trace of the inference U-Net (one per batch size, made on first use)
+        with oneDNN convolutions, instead of the eager module.
+
+        The chunks are the same up to float rounding (about 1e-6 in normalized units); on one core a four-sample
+        chunk takes about a third less time (``recipes/bench_policy.yaml`` times both). The trace holds a copy of
+        the weights as they are at its first use, so it is for a policy that is no longer trained:
+        :meth:`compute_loss` drops the traces.
+        """
+        if not enabled:
+            self._frozen_unets = None
+        elif self._frozen_unets is None:  # already frozen: keep the traces made so far
+            self._frozen_unets = {}
+
+    def _sampling_unet(self, unet: nn.Module, x: torch.Tensor, t: torch.Tensor, cond: torch.Tensor):
+        """The U-Net callable the sampler runs for inputs shaped like ``x, t, cond``, and whether oneDNN is on."""
+        if self._frozen_unets is None:
+            # as before the traces: oneDNN off for the eager module (then measured faster for its tiny convolutions)
+            return unet, False
+        k = int(x.shape[0])
+        if k not in self._frozen_unets:
+            # torch 2.13 marks TorchScript deprecated but keeps it; the pinned version is what runs here. The trace
+            # is of fixed shapes (one per batch size), which is what its shape warnings are about.
+            with torch.no_grad(), warnings.catch_warnings():
+                warnings.simplefilter("ignore", DeprecationWarning)
+                warnings.simplefilter("ignore", torch.jit.TracerWarning)
+                traced = torch.jit.trace(unet, (x, t, cond), check_trace=False)
+                self._frozen_unets[k] = torch.jit.freeze(traced.eval())
+        return self._frozen_unets[k], True
+
+    def _denoise(self, unet: nn.Module, cond: torch.Tensor, k: int, generator: torch.Generator,
+                 noise_scale: float | Sequence[float] = 1.0) -> torch.Tensor:
+        """``k`` DDIM chains ``float[k, pred_horizon, A]`` (normalized) conditioned on ``cond: float[k, G]``."""
+        cfg = self.config
+        shape = (k, cfg.pred_horizon, cfg.action_dim)
+        mkldnn = torch.backends.mkldnn.enabled
+        try:
+            torch.backends.mkldnn.enabled = True
+            net, use_mkldnn = self._sampling_unet(unet, torch.zeros(shape), torch.zeros(k, dtype=torch.long), cond)
+            torch.backends.mkldnn.enabled = use_mkldnn
+            return self.scheduler.sample(lambda x_t, t: net(x_t, t, cond), shape, generator=generator,
+                                         noise_scale=noise_scale)
+        finally:
+            torch.backends.mkldnn.enabled = mkldnn
 
     def set_inference_steps(self, steps: int = 0) -> None:
         """Sample with ``steps`` DDIM steps from now on (0: the config's ``scheduler.num_inference_steps``); the
@@ -139,6 +187,8 @@ class DiffusionPolicy(nn.Module):
         ``action: float[B, Tp, A]`` (raw), ``tau: int[B, 6]`` (brickcraft), ``goal_rgb: uint8[B, H, W, 3]`` (gi_dp).
         """
         cfg = self.config
+        if self._frozen_unets:
+            self._frozen_unets.clear()  # traces hold the weights of their first use; training changes them
         raw = np.asarray(batch["action"])
         if raw.shape[1:] != (cfg.pred_horizon, cfg.action_dim):
             raise ValueError(f"batch['action'] must be [B, {cfg.pred_horizon}, {cfg.action_dim}], "
@@ -205,10 +255,7 @@ class DiffusionPolicy(nn.Module):
         try:
             gen = self._noise if seed is None else torch.Generator().manual_seed(int(seed))
             cond = nets["obs"](self._obs_tensors(obs))
-            b = cond.shape[0]
-            unet = nets["unet"]
-            x = self.scheduler.sample(lambda x_t, t: unet(x_t, t, cond), (b, cfg.pred_horizon, cfg.action_dim),
-                                      generator=gen)
+            x = self._denoise(nets["unet"], cond, int(cond.shape[0]), gen)
             seq = self.action_normalizer.unnormalize(x).numpy()
             return self.from_policy_frame(seq, np.asarray(obs["proprio"])[:, -1])
         finally:
@@ -236,14 +283,7 @@ class DiffusionPolicy(nn.Module):
         try:
             gen = self._noise if seed is None else torch.Generator().manual_seed(int(seed))
             cond = nets["obs"](self._obs_tensors(batched)).repeat(k, 1)
-            unet = nets["unet"]
-            # the 1D U-Net's convolutions are tiny: oneDNN's layout conversions cost more than they save here
-            mkldnn, torch.backends.mkldnn.enabled = torch.backends.mkldnn.enabled, False
-            try:
-                x = self.scheduler.sample(lambda x_t, t: unet(x_t, t, cond), (k, cfg.pred_horizon, cfg.action_dim),
-                                          generator=gen, noise_scale=noise_scale)
-            finally:
-                torch.backends.mkldnn.enabled = mkldnn
+            x = self._denoise(nets["unet"], cond, k, gen, noise_scale)
             seq = self.action_normalizer.unnormalize(x).numpy()
             now = np.repeat(np.asarray(batched["proprio"])[:, -1], k, axis=0)
             seq = self.from_policy_frame(seq, now)

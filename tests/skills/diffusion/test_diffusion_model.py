@@ -244,3 +244,31 @@ def test_predict_action_samples_shapes_seeds_and_spread():
     assert not np.allclose(s[0], s[1])  # independent noise per chain
     with pytest.raises(ValueError, match="num_samples"):
         policy.predict_action_samples(obs, 0)
+
+
+def test_frozen_unet_gives_the_eager_chunks_and_is_dropped_by_training():
+    ep = synthetic_episode(TAU_A)
+    policy = fitted_policy(tiny_config(), [ep])
+    obs = obs_from_episode(ep, 5)
+    eager4, eager1 = policy.predict_action_samples(obs, 4, seed=3), policy.predict_action(obs, seed=7)
+    policy.freeze_for_inference()
+    frozen4, frozen1 = policy.predict_action_samples(obs, 4, seed=3), policy.predict_action(obs, seed=7)
+    assert np.allclose(frozen4, eager4, atol=1e-4) and np.allclose(frozen1, eager1, atol=1e-4)
+    traces = dict(policy._frozen_unets)
+    assert sorted(traces) == [1, 4]  # one trace per batch size, reused
+    policy.freeze_for_inference()  # idempotent: the traces made so far stay
+    policy.predict_action_samples(obs, 4, seed=3)
+    assert policy._frozen_unets[4] is traces[4]
+    # a trace holds the weights of its first use: a training step drops them, so changed weights are sampled
+    batch = {k: np.stack([v, v]) for k, v in obs.items()}
+    batch["action"] = np.stack([ep["action"][:16]] * 2)
+    policy.compute_loss(batch)
+    assert policy._frozen_unets == {}
+    with torch.no_grad():
+        for p in policy.inference_nets()["unet"].parameters():
+            p.mul_(0.5)
+    changed = policy.predict_action_samples(obs, 4, seed=3)
+    policy.freeze_for_inference(False)
+    assert policy._frozen_unets is None
+    assert np.allclose(changed, policy.predict_action_samples(obs, 4, seed=3), atol=1e-4)
+    assert not np.allclose(changed, eager4, atol=1e-3)
