@@ -1,6 +1,6 @@
 """Retrain only the target head of a checkpoint, from the looks of a demonstration store.
 
-``python -m brickcraft.data.head_train SRC STORE DST [--steps 1500] [--colour 0.5] [--seed 0]``
+``python -m brickcraft.data.head_train SRC STORE DST [--extra-store DIR ...] [--steps 1500] [--colour 0.5] [--seed 0]``
 
 The target head (:mod:`brickcraft.skills.diffusion.target_head`) and the rest of the policy share nothing: the
 diffusion part trains in the target frame made from the *labels*, the head learns to find the reference. So the
@@ -77,8 +77,10 @@ def colour_jitter(views: np.ndarray, cond: np.ndarray, strength: float, rng: np.
 
 
 def retrain_head(src: str | Path, store: str | Path, dst: str | Path, steps: int = 1500, colour: float = 0.0,
-                 seed: int = 0, lr: float = 1e-3, batch: int = 64, command: str = "") -> dict:
-    """Train the head of ``src`` afresh on ``store``'s looks and write ``dst``; returns the settings and timing."""
+                 seed: int = 0, lr: float = 1e-3, batch: int = 64, command: str = "",
+                 extra_stores: tuple[str | Path, ...] = ()) -> dict:
+    """Train the head of ``src`` afresh on the looks of ``store`` (and of each of ``extra_stores``) and write
+    ``dst``; returns the settings and timing."""
     from brickcraft.skills.diffusion import DiffusionPolicy
     from brickcraft.skills.diffusion.target_head import TargetHead, augment_views
 
@@ -89,7 +91,8 @@ def retrain_head(src: str | Path, store: str | Path, dst: str | Path, steps: int
     th = policy.config.target_head
     if not th.enabled:
         raise ValueError(f"{src}: this checkpoint has no target head (preset small_look_target has one)")
-    views, labels, conds, _ = look_head_samples(store)
+    parts = [look_head_samples(st) for st in (store, *extra_stores)]
+    views, labels, conds = (np.concatenate([p[i] for p in parts]) for i in range(3))
     torch.manual_seed(seed)
     head = TargetHead(th)  # afresh: the same architecture, new weights
     opt = torch.optim.AdamW(head.parameters(), lr=lr, weight_decay=1e-4)
@@ -114,7 +117,8 @@ def retrain_head(src: str | Path, store: str | Path, dst: str | Path, steps: int
     policy.nets["target"].load_state_dict(head.state_dict())
     if policy.ema is not None:
         policy.ema.averaged["target"].load_state_dict(head.state_dict())
-    info = {"command": command, "src": str(src), "store": str(store), "steps": int(steps), "colour": float(colour),
+    info = {"command": command, "src": str(src), "store": str(store),
+            "extra_stores": [str(x) for x in extra_stores], "steps": int(steps), "colour": float(colour),
             "seed": int(seed), "lr": float(lr), "batch": int(batch), "looks": int(len(views)), "wall_s": wall}
     policy.save_checkpoint(dst, {**policy.checkpoint_extra, "head_retrain": info})
     return info
@@ -126,6 +130,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("src", help="a small_look_target policy.pt")
     ap.add_argument("store", help="an episode store recorded with collect.start=look")
     ap.add_argument("dst", help="where to write the checkpoint with the new head")
+    ap.add_argument("--extra-store", action="append", default=[], metavar="DIR",
+                    help="another look store whose looks join the training set (repeatable)")
     ap.add_argument("--steps", type=int, default=1500)
     ap.add_argument("--colour", type=float, default=0.0, help="colour augmentation strength, 0 (off) to < 1")
     ap.add_argument("--seed", type=int, default=0)
@@ -136,7 +142,7 @@ def main(argv: list[str] | None = None) -> int:
     command = " ".join(shlex.quote(a) for a in ["python -m brickcraft.data.head_train", *(argv or sys.argv[1:])])
     try:
         info = retrain_head(args.src, args.store, args.dst, args.steps, args.colour, args.seed, args.lr, args.batch,
-                            command)
+                            command, tuple(args.extra_store))
     except (ValueError, StoreError, FileNotFoundError) as e:
         print(f"head_train: {e}", file=sys.stderr)
         return 2

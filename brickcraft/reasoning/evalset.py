@@ -144,6 +144,33 @@ def make_eval_set(seed: int = 0, per_split: int = 8, config: PlannerConfig | Non
     return out
 
 
+def structure_key(s: Structure) -> tuple:
+    """A structure's bricks up to a shift along x (two cases on the same key share their base structure)."""
+    return _key(s)
+
+
+def make_training_set(seeds: list[int], exclude: list[Structure], per_split: int = 8,
+                      config: PlannerConfig | None = None, press_check: PressCheck | None = None) -> list[EvalCase]:
+    """Extra demonstration structures: :func:`make_eval_set`'s cases for each seed, both of its splits, renamed
+    ``<skill>_train_<k>`` with split ``train``, without any whose base structure is one of ``exclude`` (the
+    evaluation set's seen and unseen structures) or repeats an earlier one."""
+    from dataclasses import replace
+
+    used = {_key(s) for s in exclude}
+    out: list[EvalCase] = []
+    counts = {sk: 0 for sk in SKILLS}
+    for seed in seeds:
+        for c in make_eval_set(int(seed), per_split, config, press_check):
+            k = _key(c.structure)
+            if k in used:
+                continue
+            used.add(k)
+            name = f"{c.skill}_train_{counts[c.skill]:03d}"
+            counts[c.skill] += 1
+            out.append(replace(c, name=name, split="train", structure=replace(c.structure, name=name)))
+    return out
+
+
 def write_eval_set(cases: list[EvalCase], out_dir: Path, seed: int, extra: dict | None = None) -> list[Path]:
     """Write one design YAML per case (with a ``meta`` block) and ``index.yaml`` (seed, generator, ``extra``
     settings such as the press check, the cases)."""

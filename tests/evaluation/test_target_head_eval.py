@@ -85,7 +85,15 @@ def test_only_the_head_is_retrained_and_the_command_is_recorded(look_store, tmp_
     assert all(torch.equal(v, b.ema.averaged["target"].state_dict()[k]) for k, v in head_b.items())
     info = b.checkpoint_extra["head_retrain"]
     assert info["steps"] == 3 and info["colour"] == 0.3 and info["looks"] == 1 and "head_train" in info["command"]
+    two = tmp_path / "two.pt"
+    assert main([str(src), str(look_store), str(two), "--steps", "2", "--batch", "4",
+                 "--extra-store", str(look_store)]) == 0
+    info2 = DiffusionPolicy.load_checkpoint(two).checkpoint_extra["head_retrain"]
+    assert info2["looks"] == 2 and info2["extra_stores"] == [str(look_store)]  # the extra store's looks joined
+    assert main([str(src), str(look_store), str(tmp_path / "y.pt"), "--extra-store", str(tmp_path / "none")]) == 2
+    assert not (tmp_path / "y.pt").exists()
     top = DiffusionPolicy(preset_config("small_look_top")).save_checkpoint(tmp_path / "top.pt")
+    capsys.readouterr()
     assert main([str(top), str(look_store), str(tmp_path / "x.pt")]) == 2
     assert "has no target head" in capsys.readouterr().err and not (tmp_path / "x.pt").exists()
 

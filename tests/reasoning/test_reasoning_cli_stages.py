@@ -95,3 +95,28 @@ def test_plan_recipe_composes_with_design_override_and_runs(tmp_path, monkeypatc
     assert (tmp_path / "plan" / "manual.ldr").exists() and (tmp_path / "plan" / "stability.png").exists()
     bench = load_recipe(ROOT / "recipes" / "bench_planner.yaml")
     assert "bench" in bench.pipeline.nodes
+
+
+def test_committed_training_structures_stay_apart_from_the_evaluation_set():
+    """designs/train_extra (scripts/make_train_structures.py): split train, no base structure of designs/eval."""
+    import yaml
+
+    from brickcraft.reasoning.evalset import make_training_set, structure_key
+
+    extra = ROOT / "designs" / "train_extra"
+    index = yaml.safe_load((extra / "index.yaml").read_text())
+    cases = [load_eval_case(extra / row["file"]) for row in index["cases"]]
+    evaluation = [load_eval_case(f) for f in sorted((ROOT / "designs" / "eval").glob("*_seen_*.yaml"))
+                  + sorted((ROOT / "designs" / "eval").glob("*_unseen_*.yaml"))]
+    assert len(evaluation) == 48 and len(cases) >= 100
+    keys = [structure_key(c.structure) for c in cases]
+    assert len(set(keys)) == len(keys)  # no structure twice
+    assert not set(keys) & {structure_key(c.structure) for c in evaluation}
+    assert {c.split for c in cases} == {"train"} and {c.skill for c in cases} == {"stack", "stack_offset", "beside"}
+    regenerated = make_training_set(index["seeds"], [c.structure for c in evaluation])
+    assert [c.name for c in regenerated] == [c.name for c in cases]
+    assert all(r.structure.bricks == c.structure.bricks and r.target == c.target for r, c in zip(regenerated, cases))
+    # excluding a structure removes it
+    fewer = make_training_set(index["seeds"], [c.structure for c in evaluation] + [cases[0].structure])
+    assert len(fewer) == len(cases) - 1 and structure_key(cases[0].structure) not in {structure_key(c.structure)
+                                                                                       for c in fewer}

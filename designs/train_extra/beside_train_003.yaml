@@ -1,0 +1,17 @@
+name: beside_train_003
+baseplate: [24, 24]
+bricks:
+  - {id: b1, type: duplo_2x2, pos: [0, 0, 0], rot: 0, color: red}
+  - {id: b2, type: duplo_2x2, pos: [0, 0, 1], rot: 0, color: yellow}
+meta:
+  skill: beside
+  split: train
+  tau: [2, 0, 0, 0, 0, 0]
+  next:
+    reference: b1
+    target:
+      id: b3
+      type: duplo_2x2
+      pos: [2, 0, 0]
+      rot: 0
+      color: blue

@@ -1,0 +1,19 @@
+name: beside_train_005
+baseplate: [24, 24]
+bricks:
+  - {id: b1, type: duplo_2x2, pos: [2, 0, 0], rot: 0, color: red}
+  - {id: b2, type: duplo_2x2, pos: [4, 0, 0], rot: 0, color: yellow}
+  - {id: b3, type: duplo_2x2, pos: [4, 0, 1], rot: 0, color: blue}
+  - {id: b4, type: duplo_2x2, pos: [4, 0, 2], rot: 0, color: green}
+meta:
+  skill: beside
+  split: train
+  tau: [2, 0, 0, 0, 0, 0]
+  next:
+    reference: b2
+    target:
+      id: b5
+      type: duplo_2x2
+      pos: [6, 0, 0]
+      rot: 0
+      color: orange

@@ -1,0 +1,18 @@
+name: beside_train_018
+baseplate: [24, 24]
+bricks:
+  - {id: b1, type: duplo_2x4, pos: [1, 0, 0], rot: 0, color: red}
+  - {id: b2, type: duplo_2x2, pos: [5, 0, 0], rot: 0, color: yellow}
+  - {id: b3, type: duplo_2x2, pos: [5, 0, 1], rot: 0, color: blue}
+meta:
+  skill: beside
+  split: train
+  tau: [2, 0, 0, 0, 0, 0]
+  next:
+    reference: b2
+    target:
+      id: b4
+      type: duplo_2x2
+      pos: [7, 0, 0]
+      rot: 0
+      color: green

@@ -1,0 +1,18 @@
+name: beside_train_029
+baseplate: [24, 24]
+bricks:
+  - {id: b1, type: duplo_2x2, pos: [2, 0, 0], rot: 0, color: red}
+  - {id: b2, type: duplo_2x2, pos: [4, 0, 0], rot: 0, color: yellow}
+  - {id: b3, type: duplo_2x2, pos: [4, 0, 1], rot: 0, color: blue}
+meta:
+  skill: beside
+  split: train
+  tau: [2, 0, 0, 0, 0, 0]
+  next:
+    reference: b2
+    target:
+      id: b4
+      type: duplo_2x2
+      pos: [6, 0, 0]
+      rot: 0
+      color: green

@@ -1,0 +1,24 @@
+name: stack_offset_train_033
+baseplate: [24, 24]
+bricks:
+  - {id: b1, type: duplo_2x2, pos: [0, 0, 0], rot: 0, color: red}
+  - {id: b2, type: duplo_2x2, pos: [1, 0, 1], rot: 0, color: yellow}
+  - {id: b3, type: duplo_2x2, pos: [2, 0, 2], rot: 0, color: blue}
+  - {id: b4, type: duplo_2x2, pos: [2, 0, 3], rot: 0, color: green}
+  - {id: b5, type: duplo_2x4, pos: [2, 0, 4], rot: 0, color: orange}
+  - {id: b6, type: duplo_2x4, pos: [2, 0, 5], rot: 0, color: azure}
+  - {id: b7, type: duplo_2x2, pos: [2, 0, 6], rot: 0, color: lime}
+  - {id: b8, type: duplo_2x2, pos: [2, 0, 7], rot: 0, color: white}
+  - {id: b9, type: duplo_2x2, pos: [2, 0, 8], rot: 0, color: red}
+meta:
+  skill: stack_offset
+  split: train
+  tau: [1, 0, 1, 0, 0, 0]
+  next:
+    reference: b9
+    target:
+      id: b10
+      type: duplo_2x2
+      pos: [3, 0, 9]
+      rot: 0
+      color: yellow
