@@ -139,7 +139,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--batch", type=int, default=64)
     args = ap.parse_args(argv)
     logging.basicConfig(level=logging.INFO, format="[%(name)s] %(message)s")
-    command = " ".join(shlex.quote(a) for a in ["python -m brickcraft.data.head_train", *(argv or sys.argv[1:])])
+    args_given = sys.argv[1:] if argv is None else list(argv)
+    command = " ".join(["python -m brickcraft.data.head_train", *(shlex.quote(a) for a in args_given)])
     try:
         info = retrain_head(args.src, args.store, args.dst, args.steps, args.colour, args.seed, args.lr, args.batch,
                             command, tuple(args.extra_store))

@@ -84,7 +84,8 @@ def test_only_the_head_is_retrained_and_the_command_is_recorded(look_store, tmp_
     assert any(not torch.equal(head_a[k], head_b[k]) for k in head_a)
     assert all(torch.equal(v, b.ema.averaged["target"].state_dict()[k]) for k, v in head_b.items())
     info = b.checkpoint_extra["head_retrain"]
-    assert info["steps"] == 3 and info["colour"] == 0.3 and info["looks"] == 1 and "head_train" in info["command"]
+    assert info["steps"] == 3 and info["colour"] == 0.3 and info["looks"] == 1
+    assert info["command"].startswith("python -m brickcraft.data.head_train /")  # the program name unquoted
     two = tmp_path / "two.pt"
     assert main([str(src), str(look_store), str(two), "--steps", "2", "--batch", "4",
                  "--extra-store", str(look_store)]) == 0
