@@ -8,7 +8,7 @@
 # .../eager for the eager module).
 name: bench_policy
 seed: 0
-checkpoint: brickcraft/skills/weights/policy_small_look_abs2.pt   # the policy=diffusion default
+checkpoint: brickcraft/skills/weights/policy_small_look_abs3.pt   # the policy=diffusion default
 denoise_steps: [0]     # DDIM steps per chunk, each timed with every samples count (0 = the checkpoint's, 10)
 trace: [true, false]   # U-Net modes: the frozen trace (what the closed loop runs) and the eager module
 

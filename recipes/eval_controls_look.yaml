@@ -28,8 +28,9 @@ executor: process
 workers: 2
 placements: 5
 start: staging
-# the committed look design (the policy=diffusion / policy=gi_dp defaults; README "fourteenth round" made them)
-checkpoint: brickcraft/skills/weights/policy_small_look_abs2.pt
+# the committed look design (the policy=diffusion / policy=gi_dp defaults; README: the fourteenth round made them, the
+# night of 2026-12-25 retrained the head of the first: policy_small_look_abs3.pt)
+checkpoint: brickcraft/skills/weights/policy_small_look_abs3.pt
 gi_dp_checkpoint: brickcraft/skills/weights/policy_small_gi_dp_look2.pt
 controls: [brickcraft, wrong_tau, blank_manual, blank_look, gi_dp, null_coarse, servo, servo_wrist, "null", scripted]
 preset: small_look_target_abs     # the method's network (small_look: small + the hand camera's window from the look pose;

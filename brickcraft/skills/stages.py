@@ -150,7 +150,7 @@ class BenchPolicyStage(Stage):
 
     @_dc.dataclass
     class Config:
-        checkpoint: str = "brickcraft/skills/weights/policy_small_look_abs2.pt"
+        checkpoint: str = "brickcraft/skills/weights/policy_small_look_abs3.pt"
         samples: list = _dc.field(default_factory=lambda: [1, 4])
         denoise_steps: list = _dc.field(default_factory=lambda: [0])
         trace: list = _dc.field(default_factory=lambda: [True])  # the U-Net modes timed: trace (default) / eager

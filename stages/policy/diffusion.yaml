@@ -2,8 +2,9 @@
 #   brickcraft run recipes/castle.yaml policy=diffusion policy.checkpoint=outputs/train/.../policy.pt
 #   brickcraft run recipes/castle.yaml policy.rules.press_timeout.enabled=false policy.sampler.samples=1
 _stage_: policy.diffusion
-checkpoint: brickcraft/skills/weights/policy_small_look_abs2.pt  # committed (docs/learned.md); relative to cwd or repo root
-                      # (policy_small_dim.pt: the staging-start design, preset small, approach staging)
+checkpoint: brickcraft/skills/weights/policy_small_look_abs3.pt  # committed (docs/learned.md); relative to cwd or repo root
+                      # (policy_small_look_abs2.pt: the same network with its first head; policy_small_dim.pt: the
+                      # staging-start design, preset small, approach staging)
 preset: small_look_target_abs  # config the checkpoint must match (small | small_look_target_abs | resnet18 | ...;
                       # "" = accept any)
 policy: {}            # nested overrides of the preset (must match the checkpoint too)
