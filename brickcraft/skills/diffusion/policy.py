@@ -82,13 +82,14 @@ class DiffusionPolicy(nn.Module):
         elif self._frozen_unets is None:  # already frozen: keep the traces made so far
             self._frozen_unets = {}
 
-    def _sampling_unet(self, unet: nn.Module, x: torch.Tensor, t: torch.Tensor, cond: torch.Tensor):
-        """The U-Net callable the sampler runs for inputs shaped like ``x, t, cond``, and whether oneDNN is on."""
+    def _sampling_unet(self, unet: nn.Module, shape: tuple[int, int, int], cond: torch.Tensor):
+        """The U-Net callable the sampler runs for chains ``float[shape]`` under ``cond``, and whether oneDNN is on."""
         if self._frozen_unets is None:
             # as before the traces: oneDNN off for the eager module (then measured faster for its tiny convolutions)
             return unet, False
-        k = int(x.shape[0])
+        k = int(shape[0])
         if k not in self._frozen_unets:
+            x, t = torch.zeros(shape), torch.zeros(k, dtype=torch.long)  # example inputs of the trace
             # torch 2.13 marks TorchScript deprecated but keeps it; the pinned version is what runs here. The trace
             # is of fixed shapes (one per batch size), which is what its shape warnings are about.
             with torch.no_grad(), warnings.catch_warnings():
@@ -106,7 +107,7 @@ class DiffusionPolicy(nn.Module):
         mkldnn = torch.backends.mkldnn.enabled
         try:
             torch.backends.mkldnn.enabled = True
-            net, use_mkldnn = self._sampling_unet(unet, torch.zeros(shape), torch.zeros(k, dtype=torch.long), cond)
+            net, use_mkldnn = self._sampling_unet(unet, shape, cond)
             torch.backends.mkldnn.enabled = use_mkldnn
             return self.scheduler.sample(lambda x_t, t: net(x_t, t, cond), shape, generator=generator,
                                          noise_scale=noise_scale)
