@@ -95,7 +95,8 @@ def _random_row(rng: np.random.Generator, n: int, cfg: PlannerConfig, skills) ->
     return s if len(s) == n else None
 
 
-def _key(s: Structure) -> tuple:
+def structure_key(s: Structure) -> tuple:
+    """A structure's bricks up to a shift along x (two cases on the same key share their base structure)."""
     x0 = min(b.pos[0] for b in s.bricks)
     return tuple(sorted((b.type.name, b.pos[0] - x0, b.pos[1], b.pos[2], b.rot) for b in s.bricks))
 
@@ -120,7 +121,7 @@ def make_eval_set(seed: int = 0, per_split: int = 8, config: PlannerConfig | Non
             while k < per_split:
                 n = int(rng.integers(2, 8)) if split == "seen" else int(rng.integers(3, 10))
                 s = _random_row(rng, n, cfg, skills)
-                if s is None or _key(s) in used:
+                if s is None or structure_key(s) in used:
                     continue
                 options = []
                 for ref in s.bricks:
@@ -135,18 +136,13 @@ def make_eval_set(seed: int = 0, per_split: int = 8, config: PlannerConfig | Non
                 if not options:
                     continue
                 ref, tgt, tau = options[int(rng.integers(len(options)))]
-                used.add(_key(s))
+                used.add(structure_key(s))
                 name = f"{skill}_{split}_{k:02d}"
                 from dataclasses import replace
 
                 out.append(EvalCase(name, skill, split, replace(s, name=name), ref.id, tgt, tau))
                 k += 1
     return out
-
-
-def structure_key(s: Structure) -> tuple:
-    """A structure's bricks up to a shift along x (two cases on the same key share their base structure)."""
-    return _key(s)
 
 
 def make_training_set(seeds: list[int], exclude: list[Structure], per_split: int = 8,
@@ -156,12 +152,12 @@ def make_training_set(seeds: list[int], exclude: list[Structure], per_split: int
     evaluation set's seen and unseen structures) or repeats an earlier one."""
     from dataclasses import replace
 
-    used = {_key(s) for s in exclude}
+    used = {structure_key(s) for s in exclude}
     out: list[EvalCase] = []
     counts = {sk: 0 for sk in SKILLS}
     for seed in seeds:
         for c in make_eval_set(int(seed), per_split, config, press_check):
-            k = _key(c.structure)
+            k = structure_key(c.structure)
             if k in used:
                 continue
             used.add(k)

@@ -70,7 +70,7 @@ class SamplerConfig:
         denoise_steps: DDIM steps per chunk (0 = the checkpoint's ``scheduler.num_inference_steps``, 10); fewer is
             faster (the U-Net runs once per step and sample).
         trace: run the U-Net as a frozen TorchScript trace with oneDNN (``DiffusionPolicy.freeze_for_inference``):
-            the same chunks up to float rounding, about a third faster on one core; false = the eager module.
+            the same chunks up to float rounding, about 40 % less time per chunk on one core; false = the eager module.
     """
 
     samples: int = 4

@@ -73,7 +73,7 @@ class DiffusionPolicy(nn.Module):
         with oneDNN convolutions, instead of the eager module.
 
         The chunks are the same up to float rounding (about 1e-6 in normalized units); on one core a four-sample
-        chunk takes about a third less time (``recipes/bench_policy.yaml`` times both). The trace holds a copy of
+        chunk takes about 40 % less time (``recipes/bench_policy.yaml`` times both). The trace holds a copy of
         the weights as they are at its first use, so it is for a policy that is no longer trained:
         :meth:`compute_loss` drops the traces.
         """
